@@ -1,0 +1,1 @@
+"""Analysis: model checks, metrics and figures."""

@@ -1,0 +1,538 @@
+"""Serial-arm dynamics from a URDF, through Pinocchio.
+
+:func:`load_robot` turns a robot name, a URDF file or a URDF XML string into a :class:`Robot`,
+whose methods take joint angles (one per degree of freedom, continuous joints unwrapped) and
+return the terms of ``M(q) q'' + C(q, q') q' + G(q) = tau`` computed by Pinocchio's CRBA, RNEA
+and ABA.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from . import _urdf
+from .errors import ConfigError, MissingMeshWarning, URDFError
+from .robots import GRIPPER_PATTERN
+
+__all__ = ["Robot", "load_robot"]
+
+FloatArray = np.ndarray
+
+_TOOL_HINTS = ("tcp", "tool", "end_effector", "ee", "flange", "hand", "tip")
+
+
+def _joint_kind(jm: Any) -> str:
+    short = jm.shortname()
+    if short.startswith("JointModelRUB"):
+        return "continuous"
+    if short.startswith("JointModelP"):
+        return "prismatic"
+    if short.startswith("JointModelR"):
+        return "revolute"
+    return short
+
+
+class Robot:
+    """A fixed-base serial arm: dynamics on joint angles.
+
+    Every method is a pure function of its arguments (the internal Pinocchio ``Data`` is a
+    scratch buffer; results are returned as fresh arrays). One instance is not thread-safe:
+    use :meth:`copy` per thread.
+
+    Coordinates: ``q`` has shape ``(dof,)``, one angle [rad] or position [m] per joint in
+    :attr:`joint_names` order. Continuous joints (stored by Pinocchio as cos/sin) take and give
+    unwrapped angles: ``q`` and ``q + 2 pi`` give the same dynamics.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        *,
+        name: str = "robot",
+        reference_posture: Sequence[float] | np.ndarray | None = None,
+        visual_loader: Callable[[], pin.GeometryModel | None] | None = None,
+        tool_frame: str | None = None,
+        locked_joints: Sequence[str] = (),
+    ) -> None:
+        for j in range(1, model.njoints):
+            jm = model.joints[j]
+            if jm.nv != 1 or _joint_kind(jm) not in ("revolute", "prismatic", "continuous"):
+                raise URDFError(
+                    f"joint {model.names[j]!r} ({jm.shortname()}) is not a 1-DOF revolute, "
+                    "continuous or prismatic joint; supertwist controls fixed-base serial arms"
+                )
+        self._model = model
+        self._data = model.createData()
+        self.name = name
+        self._visual_loader = visual_loader
+        self._visual_model: pin.GeometryModel | None = None
+        self._visual_loaded = False
+        self.locked_joints: tuple[str, ...] = tuple(locked_joints)
+        kinds = [_joint_kind(model.joints[j]) for j in range(1, model.njoints)]
+        self._kinds = tuple(kinds)
+        idx_q = np.array([model.joints[j].idx_q for j in range(1, model.njoints)], dtype=int)
+        cont = np.array([k == "continuous" for k in kinds], dtype=bool)
+        self._cont = cont
+        self._has_cont = bool(cont.any())
+        self._plain_v = np.flatnonzero(~cont)
+        self._plain_q = idx_q[~cont]
+        self._cont_v = np.flatnonzero(cont)
+        self._cos_q = idx_q[cont]
+        self._sin_q = idx_q[cont] + 1
+        n = model.nv
+        lower = np.full(n, -np.inf)
+        upper = np.full(n, np.inf)
+        lower[self._plain_v] = model.lowerPositionLimit[self._plain_q]
+        upper[self._plain_v] = model.upperPositionLimit[self._plain_q]
+        self._position_limits = np.column_stack([lower, upper])
+        vel = np.array(model.velocityLimit, dtype=float).copy()
+        eff = np.array(model.effortLimit, dtype=float).copy()
+        vel[~(vel > 0)] = np.inf  # URDF 0 means "not given"
+        eff[~(eff > 0)] = np.inf
+        self._velocity_limits = vel
+        self._effort_limits = eff
+        if reference_posture is None:
+            ref = np.clip(np.zeros(n), lower, upper)
+        else:
+            ref = self._check(reference_posture, "reference_posture")
+        self._reference_posture = ref
+        self._tool_frame = tool_frame or self._guess_tool_frame()
+        if not model.existFrame(self._tool_frame):
+            raise URDFError(f"tool frame {self._tool_frame!r} does not exist in the model")
+
+    # ------------------------------------------------------------------ description
+    @property
+    def model(self) -> pin.Model:
+        """The underlying :class:`pinocchio.Model` (treat as read-only)."""
+        return self._model
+
+    @property
+    def dof(self) -> int:
+        """Number of degrees of freedom n."""
+        return int(self._model.nv)
+
+    @property
+    def joint_names(self) -> list[str]:
+        """Names of the n actuated joints, base to tip."""
+        return [self._model.names[j] for j in range(1, self._model.njoints)]
+
+    @property
+    def joint_types(self) -> list[str]:
+        """``"revolute"``, ``"continuous"`` or ``"prismatic"`` per joint."""
+        return list(self._kinds)
+
+    @property
+    def continuous_mask(self) -> FloatArray:
+        """Boolean mask of the continuous joints, shape (n,)."""
+        return self._cont.copy()
+
+    @property
+    def position_limits(self) -> FloatArray:
+        """Joint position limits, shape (n, 2): ``[:, 0]`` lower, ``[:, 1]`` upper [rad or m].
+
+        Continuous joints have ``(-inf, inf)``.
+        """
+        return self._position_limits.copy()
+
+    @property
+    def velocity_limits(self) -> FloatArray:
+        """Joint speed limits, shape (n,) [rad/s or m/s]; ``inf`` where the URDF gives 0."""
+        return self._velocity_limits.copy()
+
+    @property
+    def effort_limits(self) -> FloatArray:
+        """Joint torque/force limits, shape (n,) [N m or N]; ``inf`` where the URDF gives 0."""
+        return self._effort_limits.copy()
+
+    @property
+    def reference_posture(self) -> FloatArray:
+        """A sensible posture, shape (n,): the SRDF reference of a named robot, else zeros."""
+        return self._reference_posture.copy()
+
+    @property
+    def tool_frame(self) -> str:
+        """Name of the frame at the end of the chain (payload and end-effector path)."""
+        return self._tool_frame
+
+    @property
+    def total_mass(self) -> float:
+        """Mass of the moving links [kg]."""
+        return float(sum(self._model.inertias[j].mass for j in range(1, self._model.njoints)))
+
+    @property
+    def visual_model(self) -> pin.GeometryModel | None:
+        """Visual geometry (meshes), loaded on first use; None when unavailable."""
+        if not self._visual_loaded:
+            self._visual_loaded = True
+            if self._visual_loader is not None:
+                self._visual_model = self._visual_loader()
+        return self._visual_model
+
+    def __repr__(self) -> str:
+        return f"Robot({self.name!r}, dof={self.dof}, joints={self.joint_names})"
+
+    def _guess_tool_frame(self) -> str:
+        m = self._model
+        last = m.njoints - 1
+        frames = [
+            f
+            for f in m.frames
+            if f.parentJoint == last and f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
+        ]
+        if not frames:
+            return m.names[last]
+        for hint in _TOOL_HINTS:
+            for f in reversed(frames):
+                if hint in f.name.lower() and "finger" not in f.name.lower():
+                    return str(f.name)
+        # deepest frame attached to the last joint: the one farthest from the joint
+        far = max(frames, key=lambda f: float(np.linalg.norm(f.placement.translation)))
+        return str(far.name)
+
+    # ------------------------------------------------------------------ coordinates
+    def _check(self, x: Any, what: str, n: int | None = None) -> FloatArray:
+        n = self.dof if n is None else n
+        arr = np.asarray(x, dtype=float)
+        if arr.shape != (n,):
+            raise ConfigError(
+                f"{what} must have shape ({n},), one value per joint of {self.name} "
+                f"({', '.join(self.joint_names)}); got shape {arr.shape}"
+            )
+        if not np.all(np.isfinite(arr)):
+            bad = [self.joint_names[i] for i in np.flatnonzero(~np.isfinite(arr))]
+            raise ConfigError(f"{what} has non-finite values at joints {bad}: {arr}")
+        return arr
+
+    def to_pinocchio(self, q: Any) -> FloatArray:
+        """Joint angles (n,) -> Pinocchio configuration (nq,) (cos/sin for continuous joints)."""
+        q = self._check(q, "q")
+        return self._to_pin(q)
+
+    def _to_pin(self, q: FloatArray) -> FloatArray:
+        if not self._has_cont:
+            return q
+        out = np.empty(self._model.nq)
+        out[self._plain_q] = q[self._plain_v]
+        th = q[self._cont_v]
+        out[self._cos_q] = np.cos(th)
+        out[self._sin_q] = np.sin(th)
+        return out
+
+    def from_pinocchio(self, q_pin: Any, near: Any = None) -> FloatArray:
+        """Pinocchio configuration (nq,) -> joint angles (n,).
+
+        Args:
+            q_pin: configuration, shape (nq,).
+            near: optional angles (n,); continuous joints are unwrapped to the nearest
+                equivalent of ``near`` (else to (-pi, pi]).
+        """
+        q_pin = np.asarray(q_pin, dtype=float)
+        if q_pin.shape != (self._model.nq,):
+            raise ConfigError(f"q_pin must have shape ({self._model.nq},), got {q_pin.shape}")
+        out = np.empty(self.dof)
+        out[self._plain_v] = q_pin[self._plain_q]
+        th = np.arctan2(q_pin[self._sin_q], q_pin[self._cos_q])
+        if near is not None:
+            ref = self._check(near, "near")[self._cont_v]
+            th = ref + np.remainder(th - ref + np.pi, 2 * np.pi) - np.pi
+        out[self._cont_v] = th
+        return out
+
+    # ------------------------------------------------------------------ dynamics
+    def mass_matrix(self, q: Any) -> FloatArray:
+        """Joint-space inertia matrix M(q), shape (n, n), full and symmetric (CRBA)."""
+        qp = self._to_pin(self._check(q, "q"))
+        M = pin.crba(self._model, self._data, qp)
+        return np.array(np.triu(M) + np.triu(M, 1).T)
+
+    def coriolis_matrix(self, q: Any, v: Any) -> FloatArray:
+        """Coriolis matrix C(q, v), shape (n, n): Christoffel form, M' - 2C skew-symmetric."""
+        qp = self._to_pin(self._check(q, "q"))
+        return np.array(pin.computeCoriolisMatrix(self._model, self._data, qp, self._check(v, "v")))
+
+    def gravity_vector(self, q: Any) -> FloatArray:
+        """Generalized gravity G(q), shape (n,) [N m]."""
+        qp = self._to_pin(self._check(q, "q"))
+        return np.array(pin.computeGeneralizedGravity(self._model, self._data, qp))
+
+    def bias_forces(self, q: Any, v: Any) -> FloatArray:
+        """C(q, v) v + G(q), shape (n,)."""
+        qp = self._to_pin(self._check(q, "q"))
+        return np.array(pin.nonLinearEffects(self._model, self._data, qp, self._check(v, "v")))
+
+    def inverse_dynamics(self, q: Any, v: Any, a: Any) -> FloatArray:
+        """Torque M a + C v + G for (q, v, a) (RNEA), shape (n,)."""
+        qp = self._to_pin(self._check(q, "q"))
+        return np.array(
+            pin.rnea(self._model, self._data, qp, self._check(v, "v"), self._check(a, "a"))
+        )
+
+    def forward_dynamics(self, q: Any, v: Any, tau: Any) -> FloatArray:
+        """Acceleration M^-1 (tau - C v - G) (ABA), shape (n,)."""
+        qp = self._to_pin(self._check(q, "q"))
+        return np.array(
+            pin.aba(self._model, self._data, qp, self._check(v, "v"), self._check(tau, "tau"))
+        )
+
+    def frame_position(self, q: Any, frame: str | None = None) -> FloatArray:
+        """World position (3,) [m] of ``frame`` (default: the tool frame) at ``q``."""
+        fid = self._model.getFrameId(frame or self._tool_frame)
+        if fid >= self._model.nframes:
+            raise ConfigError(f"unknown frame {frame!r}")
+        qp = self._to_pin(self._check(q, "q"))
+        pin.framesForwardKinematics(self._model, self._data, qp)
+        return np.array(self._data.oMf[fid].translation)
+
+    # ------------------------------------------------------------------ variants
+    def copy(self) -> Robot:
+        """An independent Robot (own model and data) with the same parameters."""
+        return self.with_model(pin.Model(self._model), name=self.name)
+
+    def with_model(self, model: pin.Model, *, name: str | None = None) -> Robot:
+        """A Robot with the same metadata over another model of the same structure."""
+        r = Robot(
+            model,
+            name=name or self.name,
+            reference_posture=self._reference_posture,
+            visual_loader=self._visual_loader,
+            tool_frame=self._tool_frame,
+            locked_joints=self.locked_joints,
+        )
+        return r
+
+    def perturbed(
+        self,
+        mass_scale: float | Sequence[float] | dict[str, float] | None = None,
+        inertia_scale: float | Sequence[float] | dict[str, float] | None = None,
+        payload: float | tuple[float, Sequence[float]] | None = None,
+        relative: float | None = None,
+        seed: int | None = None,
+    ) -> Robot:
+        """A new, independent Robot with altered inertial parameters (to serve as a true plant).
+
+        See :func:`supertwist.uncertainty.perturb` for the meaning of each argument.
+        """
+        from .uncertainty import perturb
+
+        return perturb(
+            self,
+            mass_scale=mass_scale,
+            inertia_scale=inertia_scale,
+            payload=payload,
+            relative=relative,
+            seed=seed,
+        )
+
+
+def load_robot(
+    source: str | os.PathLike[str],
+    lock_joints: Sequence[str] | None = None,
+    gravity: float = 9.81,
+    *,
+    tip: str | None = None,
+) -> Robot:
+    """Load a fixed-base serial arm.
+
+    Args:
+        source: an example-robot-data name (see :func:`supertwist.available_robots`), a path to
+            a ``.urdf`` file, or a URDF XML string.
+        lock_joints: names of joints to lock at the reference posture. ``None`` applies the
+            default rule: for a named robot, gripper joints (names containing ``finger``,
+            ``gripper`` or ``jaw``) are locked; for any robot, ``<mimic>`` joints are locked
+            (a mimic joint is not an independent degree of freedom). An explicit list replaces the
+            gripper rule; mimic joints are always locked.
+        gravity: magnitude of gravity [m/s^2] along world -z.
+        tip: name of a frame (link); keeps the chain from the base to that frame and locks every
+            other joint. This is how to take a serial arm out of a tree.
+
+    Returns:
+        The Robot. Missing mesh files give a :class:`~supertwist.MissingMeshWarning` (dynamics
+        do not need them).
+
+    Raises:
+        URDFError: unreadable or invalid URDF, a tree that is not serial (naming the branching
+            joint), a floating base, unknown joint or frame names.
+        UnknownRobotError: a name that is neither built in nor a file.
+    """
+    if not (np.isfinite(gravity) and gravity >= 0):
+        raise ConfigError(f"gravity must be a finite magnitude >= 0 [m/s^2], got {gravity}")
+    src = _urdf.resolve_source(source)
+    info = _urdf.validate(src)
+    try:
+        full = pin.buildModelFromXML(src.xml)
+    except (ValueError, RuntimeError) as exc:  # pragma: no cover - validate() catches the known
+        raise URDFError(f"Pinocchio could not build the model ({exc})", source=src.label) from None
+    if full.nq != full.nv + sum(
+        1 for j in range(1, full.njoints) if _joint_kind(full.joints[j]) == "continuous"
+    ):
+        raise URDFError(
+            "the model has multi-DOF joints; only 1-DOF joints are supported", source=src.label
+        )
+    full.gravity.linear = np.array([0.0, 0.0, -float(gravity)])
+    names = [full.names[j] for j in range(1, full.njoints)]
+
+    mimic = [j.name for j in info.joints if j.mimic is not None and j.name in names]
+    if lock_joints is None:
+        locked = [nm for nm in names if src.entry is not None and GRIPPER_PATTERN.search(nm)]
+    else:
+        if isinstance(lock_joints, str):
+            lock_joints = [lock_joints]
+        unknown = [nm for nm in lock_joints if nm not in names]
+        if unknown:
+            raise URDFError(
+                f"cannot lock unknown joint(s) {unknown}; the moving joints are {names}",
+                source=src.label,
+            )
+        locked = list(lock_joints)
+    locked += [nm for nm in mimic if nm not in locked]
+
+    tool_frame = None
+    if tip is not None:
+        if not full.existFrame(tip):
+            frames = sorted({f.name for f in full.frames if f.type == pin.FrameType.BODY})
+            raise URDFError(
+                f"tip frame {tip!r} does not exist; links are {frames}", source=src.label
+            )
+        jid = full.frames[full.getFrameId(tip)].parentJoint
+        chain = set()
+        while jid > 0:
+            chain.add(jid)
+            jid = full.parents[jid]
+        locked += [
+            full.names[j]
+            for j in range(1, full.njoints)
+            if j not in chain and full.names[j] not in locked
+        ]
+        tool_frame = tip
+
+    locked_ids = [full.getJointId(nm) for nm in locked]
+    _check_serial(full, set(locked_ids), src.label)
+    if len(locked_ids) == full.njoints - 1:
+        raise URDFError("every joint is locked: nothing is left to control", source=src.label)
+
+    posture = _urdf.srdf_posture(src.entry)
+    q_ref_full = _reference_configuration(full, posture)
+    _rename_clashing_joints(full, locked_ids)
+    model = pin.buildReducedModel(full, locked_ids, q_ref_full) if locked_ids else full
+    model.gravity.linear = full.gravity.linear.copy()
+    model.name = info.name
+
+    kept = [full.getJointId(model.names[j]) for j in range(1, model.njoints)]
+    ref = []
+    for jid in kept:
+        jm = full.joints[jid]
+        if jm.nq == 2:
+            ref.append(float(np.arctan2(q_ref_full[jm.idx_q + 1], q_ref_full[jm.idx_q])))
+        else:
+            ref.append(float(q_ref_full[jm.idx_q]))
+
+    missing = _urdf.missing_meshes(src, info)
+    if missing:
+        warnings.warn(
+            f"{src.label}: {len(missing)} mesh file(s) not found (first: {missing[0]}); "
+            "dynamics are unaffected, the 3D view will use primitive shapes",
+            MissingMeshWarning,
+            stacklevel=2,
+        )
+
+    def visual_loader() -> pin.GeometryModel | None:
+        if missing or "<visual" not in src.xml:
+            return None
+        try:
+            fm = pin.buildModelFromXML(src.xml)
+            vis = pin.buildGeomFromUrdfString(
+                fm, src.xml, pin.GeometryType.VISUAL, package_dirs=_urdf.package_dirs_for(src)
+            )
+        except (ValueError, RuntimeError) as exc:
+            warnings.warn(
+                f"{src.label}: visuals not loaded ({exc})", MissingMeshWarning, stacklevel=2
+            )
+            return None
+        if locked_ids:
+            _rename_clashing_joints(fm, locked_ids)
+            _, (vis,) = pin.buildReducedModel(fm, [vis], locked_ids, q_ref_full)
+        return vis
+
+    label = src.entry.name if src.entry is not None else info.name
+    return Robot(
+        model,
+        name=label,
+        reference_posture=ref,
+        visual_loader=visual_loader,
+        tool_frame=tool_frame,
+        locked_joints=locked,
+    )
+
+
+def _rename_clashing_joints(model: pin.Model, joint_ids: Sequence[int]) -> None:
+    """Rename locked joints that share their name with a link (so100's "gripper").
+
+    ``buildReducedModel`` turns a locked joint into a fixed frame of the same name and fails when
+    a body frame already has it. The locked joint disappears from the reduced model, so the
+    new name never shows.
+    """
+    for jid in joint_ids:
+        name = model.names[jid]
+        clashes = [f for f in model.frames if f.name == name and f.type != pin.FrameType.JOINT]
+        if clashes:
+            new = f"{name}__locked_joint"
+            for i, f in enumerate(model.frames):
+                if f.name == name and f.type == pin.FrameType.JOINT:
+                    f.name = new
+                    model.frames[i] = f
+            model.names[jid] = new
+
+
+def _check_serial(model: pin.Model, locked: set[int], label: str) -> None:
+    """Raise URDFError when the joints left moving do not form one chain."""
+    by_parent: dict[int, list[int]] = {}
+    for j in range(1, model.njoints):
+        if j in locked:
+            continue
+        p = model.parents[j]
+        while p in locked:
+            p = model.parents[p]
+        by_parent.setdefault(p, []).append(j)
+    for p, kids in by_parent.items():
+        if len(kids) > 1:
+            where = f"joint {model.names[p]!r}" if p > 0 else "the base link"
+            leaves = [
+                f.name
+                for f in model.frames
+                if f.type == pin.FrameType.BODY and f.parentJoint in kids
+            ]
+            kid_names = [model.names[k] for k in kids]
+            raise URDFError(
+                f"not a serial chain: the kinematic tree branches after {where} into joints "
+                f"{kid_names}. Pass tip='<link name>' to keep the chain from the base to that link "
+                f"(e.g. one of {leaves[:6]}) and lock the rest, or lock_joints=[...]",
+                source=label,
+            )
+
+
+def _reference_configuration(model: pin.Model, posture: dict[str, float]) -> FloatArray:
+    q = pin.neutral(model)
+    for j in range(1, model.njoints):
+        jm = model.joints[j]
+        name = model.names[j]
+        if jm.nq == 2:
+            th = posture.get(name, 0.0)
+            q[jm.idx_q : jm.idx_q + 2] = [np.cos(th), np.sin(th)]
+        else:
+            lo, hi = model.lowerPositionLimit[jm.idx_q], model.upperPositionLimit[jm.idx_q]
+            val = posture.get(name, q[jm.idx_q])
+            if lo <= hi and not lo <= val <= hi and jm.shortname().startswith("JointModelR"):
+                # an SRDF angle may be given modulo 2 pi (kinova): shift it into the limits
+                shifted = val + 2 * np.pi * np.round((0.5 * (lo + hi) - val) / (2 * np.pi))
+                if lo <= shifted <= hi:
+                    val = shifted
+            if lo <= hi:
+                val = min(max(val, lo), hi)
+            q[jm.idx_q] = val
+    return q

@@ -1,0 +1,193 @@
+"""Registry of the robots shipped by the ``example-robot-data`` package.
+
+We depend on ``example-robot-data`` (the package that ships the robot files) rather than on
+``example-robot-data-loaders``: the loaders pin an older release of the data, and all we need
+from them is a path table, kept here. Nothing is fetched from the network.
+"""
+
+from __future__ import annotations
+
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = [
+    "RobotEntry",
+    "available_robots",
+    "chain_urdf",
+    "robot_entry",
+    "robots_root",
+    "share_dir",
+]
+
+#: Joint-name rule for the gripper of a named robot: these joints are locked by default.
+GRIPPER_PATTERN = re.compile(r"finger|gripper|jaw", re.IGNORECASE)
+
+
+@dataclass(frozen=True)
+class RobotEntry:
+    """Where the files of one example-robot-data robot live (relative to ``robots/``)."""
+
+    name: str
+    urdf: str
+    srdf: str | None = None
+    description: str = ""
+
+
+_ENTRIES = [
+    RobotEntry(
+        "panda",
+        "panda_description/urdf/panda.urdf",
+        "panda_description/srdf/panda.srdf",
+        "Franka Emika Panda, 7 DOF (+2 finger joints, locked)",
+    ),
+    RobotEntry(
+        "ur3",
+        "ur_description/urdf/ur3_robot.urdf",
+        "ur_description/srdf/ur5.srdf",
+        "Universal Robots UR3, 6 DOF",
+    ),
+    RobotEntry(
+        "ur5",
+        "ur_description/urdf/ur5_robot.urdf",
+        "ur_description/srdf/ur5.srdf",
+        "Universal Robots UR5, 6 DOF",
+    ),
+    RobotEntry(
+        "ur10",
+        "ur_description/urdf/ur10_robot.urdf",
+        "ur_description/srdf/ur5.srdf",
+        "Universal Robots UR10, 6 DOF",
+    ),
+    RobotEntry(
+        "kinova",
+        "kinova_description/robots/kinova.urdf",
+        "kinova_description/srdf/kinova.srdf",
+        "Kinova Jaco2 j2s6s200, 6 DOF, three continuous joints",
+    ),
+    RobotEntry(
+        "z1",
+        "z1_description/urdf/z1.urdf",
+        "z1_description/srdf/z1.srdf",
+        "Unitree Z1, 6 DOF (+gripper joint, locked)",
+    ),
+    RobotEntry(
+        "xarm7",
+        "xarm_description/urdf/xarm7.urdf",
+        "xarm_description/srdf/xarm7.srdf",
+        "UFactory xArm7, 7 DOF",
+    ),
+    RobotEntry(
+        "so100",
+        "so_arm_description/urdf/so100.urdf",
+        None,
+        "SO-ARM100, 5 DOF (+gripper joint, locked)",
+    ),
+    RobotEntry(
+        "double_pendulum",
+        "double_pendulum_description/urdf/double_pendulum.urdf",
+        None,
+        "planar double pendulum, 2 DOF",
+    ),
+]
+_BY_NAME = {e.name: e for e in _ENTRIES}
+
+
+def share_dir() -> Path:
+    """The ``share/`` folder that holds ``example-robot-data/`` (package:// root)."""
+    for base in [Path(sys.prefix), *map(Path, sys.path)]:
+        for cand in (
+            base / "cmeel.prefix" / "share",
+            base / "share",
+            base
+            / "lib"
+            / f"python{sys.version_info[0]}.{sys.version_info[1]}"
+            / "site-packages"
+            / "cmeel.prefix"
+            / "share",
+        ):
+            if (cand / "example-robot-data" / "robots").is_dir():
+                return cand
+    raise FileNotFoundError(
+        "the example-robot-data files were not found: install them with "
+        "`pip install example-robot-data`"
+    )
+
+
+def robots_root() -> Path:
+    """The ``robots/`` folder of example-robot-data."""
+    return share_dir() / "example-robot-data" / "robots"
+
+
+def available_robots() -> list[str]:
+    """Names accepted by :func:`supertwist.load_robot`, sorted."""
+    return sorted(_BY_NAME)
+
+
+def robot_entry(name: str) -> RobotEntry | None:
+    """The registry entry of ``name``, or None."""
+    return _BY_NAME.get(name)
+
+
+def chain_urdf(
+    joint_types: list[str] | int,
+    *,
+    link_length: float = 0.3,
+    link_mass: float = 1.0,
+    name: str = "chain",
+    axes: list[str] | None = None,
+) -> str:
+    """URDF XML of a generated serial chain (for tests, examples and benchmarks).
+
+    Args:
+        joint_types: a list of ``"revolute"``, ``"continuous"``, ``"prismatic"`` or ``"fixed"``,
+            or an integer n for n revolute joints.
+        link_length: distance between consecutive joints along z [m].
+        link_mass: mass of every link [kg] (uniform rod of radius 0.03 m).
+        name: robot name.
+        axes: per-joint axis as "x", "y" or "z"; default alternates z, y, y, x, y, z...
+
+    Returns:
+        The URDF text. Each moving joint ``j<i>`` has limits +-2.8 rad (or +-0.5 m), 10 rad/s,
+        200 N m.
+    """
+    types = ["revolute"] * joint_types if isinstance(joint_types, int) else list(joint_types)
+    default_axes = ["z", "y", "y", "x", "y", "z"]
+    vec = {"x": "1 0 0", "y": "0 1 0", "z": "0 0 1"}
+    L, m, r = link_length, link_mass, 0.03
+    ixx = m * (3 * r**2 + L**2) / 12
+    izz = m * r**2 / 2
+
+    def link(i: int) -> str:
+        return (
+            f'<link name="link{i}"><inertial><origin xyz="0 0 {L / 2}"/><mass value="{m}"/>'
+            f'<inertia ixx="{ixx}" ixy="0" ixz="0" iyy="{ixx}" iyz="0" izz="{izz}"/></inertial>'
+            f'<visual><origin xyz="0 0 {L / 2}"/><geometry><cylinder radius="{r}" length="{L}"/>'
+            "</geometry></visual></link>"
+        )
+
+    parts = [f'<robot name="{name}">', '<link name="base"/>', link(0)]
+    parts.append(
+        '<joint name="mount" type="fixed"><parent link="base"/><child link="link0"/></joint>'
+    )
+    for i, jt in enumerate(types):
+        ax = vec[(axes or default_axes)[i % len(axes or default_axes)]]
+        lim = ""
+        if jt == "revolute":
+            lim = '<limit lower="-2.8" upper="2.8" effort="200" velocity="10"/>'
+        elif jt == "prismatic":
+            lim = '<limit lower="-0.5" upper="0.5" effort="200" velocity="2"/>'
+        elif jt == "continuous":
+            lim = '<limit effort="200" velocity="10"/>'
+        parts.append(
+            f'<joint name="j{i + 1}" type="{jt}"><parent link="link{i}"/>'
+            f'<child link="link{i + 1}"/><origin xyz="0 0 {L}"/><axis xyz="{ax}"/>{lim}</joint>'
+        )
+        parts.append(link(i + 1))
+    parts.append(
+        f'<joint name="tool_joint" type="fixed"><parent link="link{len(types)}"/>'
+        f'<child link="tool"/><origin xyz="0 0 {L}"/></joint><link name="tool"/>'
+    )
+    parts.append("</robot>")
+    return "\n".join(parts)
