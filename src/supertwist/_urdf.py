@@ -13,7 +13,14 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import UnknownRobotError, URDFError
-from .robots import RobotEntry, available_robots, robot_entry, robots_root, share_dir
+from .robots import (
+    RobotEntry,
+    available_robots,
+    entry_urdf_path,
+    robot_entry,
+    robots_root,
+    share_dir,
+)
 
 _MOVING = {"revolute", "continuous", "prismatic"}
 _KNOWN = _MOVING | {"fixed", "floating", "planar"}
@@ -69,7 +76,7 @@ def resolve_source(source: str | os.PathLike[str]) -> URDFSource:
         return URDFSource(xml=source, label="<URDF string>")
     entry = robot_entry(text)
     if entry is not None:
-        path = robots_root() / entry.urdf
+        path = entry_urdf_path(entry)
         src = _read_file(path)
         return URDFSource(xml=src.xml, label=entry.name, path=path, entry=entry)
     path = Path(text).expanduser()

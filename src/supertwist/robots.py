@@ -85,6 +85,9 @@ _ENTRIES = [
         "SO-ARM100, 5 DOF (+gripper joint, locked)",
     ),
     RobotEntry(
+        "paper_2dof", "", None, "the source paper's 2-DOF arm (urdf/paper_2dof.urdf; gravity=9.8)"
+    ),
+    RobotEntry(
         "double_pendulum",
         "double_pendulum_description/urdf/double_pendulum.urdf",
         None,
@@ -123,6 +126,18 @@ def robots_root() -> Path:
 def available_robots() -> list[str]:
     """Names accepted by :func:`supertwist.load_robot`, sorted."""
     return sorted(_BY_NAME)
+
+
+def paper_urdf_path() -> Path:
+    """Path of the paper's 2-DOF arm URDF shipped with the package."""
+    return Path(__file__).resolve().parent / "data" / "paper_2dof.urdf"
+
+
+def entry_urdf_path(entry: RobotEntry) -> Path:
+    """The URDF file of a registry entry."""
+    if entry.name == "paper_2dof":
+        return paper_urdf_path()
+    return robots_root() / entry.urdf
 
 
 def robot_entry(name: str) -> RobotEntry | None:

@@ -1,0 +1,1 @@
+../../../urdf/paper_2dof.urdf
