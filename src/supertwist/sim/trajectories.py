@@ -1,0 +1,574 @@
+"""Desired joint trajectories with exact first and second derivatives.
+
+Every trajectory maps a time ``t`` [s] to ``(qd, vd, ad)``: desired positions [rad or m],
+velocities [rad/s or m/s] and accelerations [rad/s^2 or m/s^2], each of shape ``(n,)``. The
+derivatives are analytic (or the spline's own polynomial derivatives), never finite differences,
+because the controller feeds ``ad`` forward and differentiates ``vd`` in its surface.
+
+* :class:`Sinusoid`: ``qd = offset + A sin(w t + phase)`` per joint; the paper's
+  ``qd(t) = [sin t, cos t]`` is ``Sinusoid([1, 1], [1, 1], phase=[0, pi/2])``.
+* :class:`Quintic`: rest-to-rest minimum-jerk point-to-point motion.
+* :class:`Spline`: a cubic spline through waypoints (:class:`scipy.interpolate.CubicSpline`).
+
+:func:`check_limits` verifies a trajectory against a robot's position and velocity limits and
+:func:`trajectory_from_config` builds one from a TOML scenario table (the inverse of each class's
+``to_config``).
+"""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Mapping, Sequence
+from typing import Any, Literal, Protocol, cast, get_args
+
+import numpy as np
+from scipy.interpolate import CubicSpline
+
+from ..errors import ConfigError
+
+__all__ = [
+    "BoundaryCondition",
+    "Quintic",
+    "Sinusoid",
+    "Spline",
+    "Trajectory",
+    "check_limits",
+    "trajectory_from_config",
+]
+
+ArrayLike = float | Sequence[float] | np.ndarray
+BoundaryCondition = Literal["clamped", "natural", "not-a-knot", "periodic"]
+_BC_TYPES: tuple[str, ...] = get_args(BoundaryCondition)
+
+
+class _HasLimits(Protocol):
+    """What :func:`check_limits` needs from a robot."""
+
+    @property
+    def position_limits(self) -> np.ndarray: ...  # noqa: D102
+
+    @property
+    def velocity_limits(self) -> np.ndarray: ...  # noqa: D102
+
+
+# ---------------------------------------------------------------------------- validation helpers
+def _vector(x: Any, name: str, dof: int | None, *, cls: str) -> np.ndarray:
+    """A finite float vector of length ``dof`` (scalars broadcast); ConfigError otherwise."""
+    try:
+        arr = np.array(x, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(
+            f"{cls}: {name} must be a number or a list of numbers, got {x!r}"
+        ) from exc
+    if arr.ndim > 1:
+        raise ConfigError(
+            f"{cls}: {name} must be a scalar or a 1-D list (one value per joint), "
+            f"got shape {arr.shape}"
+        )
+    if arr.ndim == 1 and arr.size == 0:
+        raise ConfigError(f"{cls}: {name} is empty; give one value per joint")
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{cls}: {name} must be finite, got {arr.tolist()}; replace NaN/inf")
+    if dof is not None:
+        if arr.ndim == 0:
+            arr = np.full(dof, float(arr))
+        elif arr.size != dof:
+            raise ConfigError(
+                f"{cls}: {name} has {arr.size} values but the trajectory has {dof} joints; "
+                f"give {dof} values or a single scalar"
+            )
+    return arr
+
+
+def _common_dof(cls: str, dof: int | None, **params: Any) -> int:
+    """The joint count implied by the vector parameters (and ``dof`` when given)."""
+    sizes: dict[str, int] = {}
+    for name, value in params.items():
+        arr = _vector(value, name, None, cls=cls)
+        if arr.ndim == 1:
+            sizes[name] = arr.size
+    if dof is not None:
+        if isinstance(dof, bool) or not isinstance(dof, int | np.integer) or dof < 1:
+            raise ConfigError(f"{cls}: dof must be a positive integer, got {dof!r}")
+        sizes = {"dof": int(dof), **sizes}
+    distinct = set(sizes.values())
+    if len(distinct) > 1:
+        desc = ", ".join(f"{k} has {v}" for k, v in sizes.items())
+        raise ConfigError(
+            f"{cls}: parameters disagree on the number of joints ({desc}); "
+            "give every per-joint list the same length (or scalars)"
+        )
+    return distinct.pop() if distinct else 1
+
+
+def _positive(x: Any, name: str, cls: str) -> float:
+    try:
+        val = float(x)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{cls}: {name} must be a number [s], got {x!r}") from exc
+    if not math.isfinite(val) or val <= 0.0:
+        raise ConfigError(f"{cls}: {name} must be a finite number > 0 [s], got {x!r}")
+    return val
+
+
+def _finite(x: Any, name: str, cls: str) -> float:
+    try:
+        val = float(x)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{cls}: {name} must be a number [s], got {x!r}") from exc
+    if not math.isfinite(val):
+        raise ConfigError(f"{cls}: {name} must be finite [s], got {x!r}")
+    return val
+
+
+def _times(ts: Any) -> np.ndarray:
+    arr = np.asarray(ts, dtype=float)
+    if arr.ndim != 1:
+        raise ConfigError(f"sample: ts must be a 1-D array of times [s], got shape {arr.shape}")
+    return arr
+
+
+# ---------------------------------------------------------------------------- base class
+class Trajectory(ABC):
+    """A desired joint trajectory ``t -> (qd, vd, ad)`` with exact derivatives.
+
+    Subclasses implement :meth:`sample` (vectorised over time) and :meth:`to_config`;
+    ``__call__`` evaluates one instant.
+    """
+
+    @property
+    @abstractmethod
+    def dof(self) -> int:
+        """Number of joints n."""
+
+    @abstractmethod
+    def sample(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Evaluate at many times.
+
+        Args:
+            ts: times [s], shape (N,).
+
+        Returns:
+            ``(Q, V, A)``: positions, velocities and accelerations, each of shape (N, n).
+        """
+
+    @abstractmethod
+    def to_config(self) -> dict[str, Any]:
+        """The TOML-ready table that :func:`trajectory_from_config` turns back into ``self``."""
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Evaluate at time ``t`` [s].
+
+        Returns:
+            ``(qd, vd, ad)``, each a fresh float array of shape (n,).
+        """
+        q, v, a = self.sample(np.array([float(t)]))
+        return q[0].copy(), v[0].copy(), a[0].copy()
+
+    def __repr__(self) -> str:
+        cfg = self.to_config()
+        cfg.pop("type")
+        args = ", ".join(f"{k}={v!r}" for k, v in cfg.items())
+        return f"{type(self).__name__}({args})"
+
+
+# ---------------------------------------------------------------------------- sinusoid
+class Sinusoid(Trajectory):
+    """Per-joint sinusoid ``qd_i(t) = offset_i + A_i sin(w_i t + phase_i)``.
+
+    Scalars broadcast to every joint. The paper's reference ``qd(t) = [sin t, cos t]`` is
+    ``Sinusoid(amplitude=[1, 1], frequency=[1, 1], phase=[0, pi/2])``.
+
+    Args:
+        amplitude: A [rad or m], scalar or (n,).
+        frequency: angular frequency w [rad/s], scalar or (n,).
+        phase: phase [rad], scalar or (n,).
+        offset: constant offset [rad or m], scalar or (n,).
+        dof: number of joints, needed only when every parameter is a scalar (default 1).
+
+    Raises:
+        ConfigError: non-finite values or per-joint lists of different lengths.
+    """
+
+    def __init__(
+        self,
+        amplitude: ArrayLike,
+        frequency: ArrayLike,
+        phase: ArrayLike = 0.0,
+        offset: ArrayLike = 0.0,
+        *,
+        dof: int | None = None,
+    ) -> None:
+        cls = "Sinusoid"
+        n = _common_dof(
+            cls, dof, amplitude=amplitude, frequency=frequency, phase=phase, offset=offset
+        )
+        self._n = n
+        self.amplitude = _vector(amplitude, "amplitude", n, cls=cls)
+        self.frequency = _vector(frequency, "frequency", n, cls=cls)
+        self.phase = _vector(phase, "phase", n, cls=cls)
+        self.offset = _vector(offset, "offset", n, cls=cls)
+
+    @property
+    def dof(self) -> int:
+        """Number of joints n."""
+        return self._n
+
+    def __call__(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Evaluate at time ``t`` [s] (fast path, no temporary (1, n) arrays).
+
+        Returns:
+            ``(qd, vd, ad)``, each a fresh float array of shape (n,).
+        """
+        w = self.frequency
+        arg = w * float(t) + self.phase
+        sn = self.amplitude * np.sin(arg)
+        cs = self.amplitude * np.cos(arg)
+        return self.offset + sn, w * cs, -(w * w) * sn
+
+    def sample(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Evaluate at many times; see :meth:`Trajectory.sample`."""
+        t = _times(ts)[:, None]
+        w = self.frequency
+        arg = w * t + self.phase
+        sn = self.amplitude * np.sin(arg)
+        cs = self.amplitude * np.cos(arg)
+        return self.offset + sn, w * cs, -(w * w) * sn
+
+    def to_config(self) -> dict[str, Any]:
+        """The ``{"type": "sinusoid", ...}`` table of this trajectory."""
+        return {
+            "type": "sinusoid",
+            "amplitude": self.amplitude.tolist(),
+            "frequency": self.frequency.tolist(),
+            "phase": self.phase.tolist(),
+            "offset": self.offset.tolist(),
+        }
+
+
+# ---------------------------------------------------------------------------- quintic
+class Quintic(Trajectory):
+    """Rest-to-rest minimum-jerk motion from ``q_start`` to ``q_goal``.
+
+    With ``tau = (t - t0) / duration`` clipped to [0, 1] and ``dq = q_goal - q_start``::
+
+        qd = q_start + dq (10 tau^3 - 15 tau^4 + 6 tau^5)
+        vd = dq / duration (30 tau^2 - 60 tau^3 + 30 tau^4)
+        ad = dq / duration^2 (60 tau - 180 tau^2 + 120 tau^3)
+
+    so velocity and acceleration are zero at both ends and the endpoints are held before ``t0``
+    and after ``t0 + duration`` (position, velocity and acceleration continuous everywhere).
+
+    Args:
+        q_start: start posture [rad or m], scalar or (n,).
+        q_goal: goal posture [rad or m], scalar or (n,).
+        duration: motion time [s], > 0.
+        t0: start time [s].
+        dof: number of joints, needed only when both postures are scalars (default 1).
+
+    Raises:
+        ConfigError: non-finite values, mismatched lengths or ``duration <= 0``.
+    """
+
+    def __init__(
+        self,
+        q_start: ArrayLike,
+        q_goal: ArrayLike,
+        duration: float,
+        t0: float = 0.0,
+        *,
+        dof: int | None = None,
+    ) -> None:
+        cls = "Quintic"
+        n = _common_dof(cls, dof, q_start=q_start, q_goal=q_goal)
+        self._n = n
+        self.q_start = _vector(q_start, "q_start", n, cls=cls)
+        self.q_goal = _vector(q_goal, "q_goal", n, cls=cls)
+        self.duration = _positive(duration, "duration", cls)
+        self.t0 = _finite(t0, "t0", cls)
+
+    @property
+    def dof(self) -> int:
+        """Number of joints n."""
+        return self._n
+
+    def sample(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Evaluate at many times; see :meth:`Trajectory.sample`."""
+        t = _times(ts)
+        T = self.duration
+        s = np.clip((t - self.t0) / T, 0.0, 1.0)[:, None]
+        dq = self.q_goal - self.q_start
+        s2 = s * s
+        pos = s2 * s * (10.0 + s * (-15.0 + 6.0 * s))
+        vel = s2 * (30.0 + s * (-60.0 + 30.0 * s)) / T
+        acc = s * (60.0 + s * (-180.0 + 120.0 * s)) / (T * T)
+        return self.q_start + dq * pos, dq * vel, dq * acc
+
+    def to_config(self) -> dict[str, Any]:
+        """The ``{"type": "quintic", ...}`` table of this trajectory."""
+        return {
+            "type": "quintic",
+            "q_start": self.q_start.tolist(),
+            "q_goal": self.q_goal.tolist(),
+            "duration": self.duration,
+            "t0": self.t0,
+        }
+
+
+# ---------------------------------------------------------------------------- spline
+class Spline(Trajectory):
+    """Cubic spline through waypoints (:class:`scipy.interpolate.CubicSpline`, per joint).
+
+    Velocity and acceleration are the spline's own first and second derivatives. Outside
+    ``[times[0], times[-1]]`` the end waypoint is held with zero velocity and acceleration
+    (continuous in velocity only for ``"clamped"``, whose end velocities are zero), except for
+    ``"periodic"`` splines, which repeat.
+
+    Args:
+        times: knot times [s], shape (k,), k >= 2, strictly increasing.
+        waypoints: positions [rad or m] at the knots, shape (k, n) (or (k,) for one joint).
+        bc_type: boundary condition: ``"clamped"`` (zero end velocities, the default),
+            ``"natural"`` (zero end accelerations), ``"not-a-knot"`` or ``"periodic"`` (first and
+            last waypoints must be equal).
+
+    Raises:
+        ConfigError: non-finite values, wrong shapes, times not strictly increasing, or an
+            unknown boundary condition.
+    """
+
+    def __init__(
+        self,
+        times: Sequence[float] | np.ndarray,
+        waypoints: Sequence[Sequence[float]] | Sequence[float] | np.ndarray,
+        bc_type: BoundaryCondition = "clamped",
+    ) -> None:
+        cls = "Spline"
+        try:
+            t = np.array(times, dtype=float)
+            w = np.array(waypoints, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ConfigError(
+                f"{cls}: times must be a list of numbers and waypoints a list of per-joint "
+                f"lists (shape (k, n)): {exc}"
+            ) from exc
+        if t.ndim != 1 or t.size < 2:
+            raise ConfigError(
+                f"{cls}: times must be a 1-D list of at least 2 knot times [s], got shape {t.shape}"
+            )
+        if w.ndim == 1:
+            w = w[:, None]
+        if w.ndim != 2 or w.shape[0] != t.size or w.shape[1] == 0:
+            raise ConfigError(
+                f"{cls}: waypoints must have shape (k, n) = ({t.size}, n), one row per knot time, "
+                f"got shape {w.shape}"
+            )
+        if not np.all(np.isfinite(t)):
+            raise ConfigError(f"{cls}: times must be finite, got {t.tolist()}")
+        if not np.all(np.isfinite(w)):
+            raise ConfigError(f"{cls}: waypoints must be finite; replace the NaN/inf entries")
+        steps = np.diff(t)
+        if np.any(steps <= 0):
+            i = int(np.flatnonzero(steps <= 0)[0])
+            raise ConfigError(
+                f"{cls}: times must be strictly increasing, but times[{i}] = {t[i]:g} and "
+                f"times[{i + 1}] = {t[i + 1]:g}; sort the knots and remove duplicates"
+            )
+        if bc_type not in _BC_TYPES:
+            raise ConfigError(
+                f"{cls}: unknown bc_type {bc_type!r}; use one of {', '.join(_BC_TYPES)}"
+            )
+        if bc_type == "periodic" and not np.allclose(w[0], w[-1], rtol=0, atol=1e-12):
+            raise ConfigError(
+                f"{cls}: bc_type 'periodic' needs the first and last waypoints equal, got "
+                f"{w[0].tolist()} and {w[-1].tolist()}; repeat the first waypoint at the end"
+            )
+        if bc_type == "periodic":
+            w[-1] = w[0]
+        self.times = t
+        self.waypoints = w
+        self.bc_type: BoundaryCondition = bc_type
+        extrapolate: bool | Literal["periodic"] = "periodic" if bc_type == "periodic" else False
+        self._pp = CubicSpline(t, w, axis=0, bc_type=bc_type, extrapolate=extrapolate)
+        self._dpp = self._pp.derivative(1)
+        self._ddpp = self._pp.derivative(2)
+
+    @property
+    def dof(self) -> int:
+        """Number of joints n."""
+        return int(self.waypoints.shape[1])
+
+    def sample(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Evaluate at many times; see :meth:`Trajectory.sample`."""
+        t = _times(ts)
+        if self.bc_type == "periodic":
+            return self._pp(t), self._dpp(t), self._ddpp(t)
+        tc = np.clip(t, self.times[0], self.times[-1])
+        inside = ((t >= self.times[0]) & (t <= self.times[-1]))[:, None]
+        q = np.asarray(self._pp(tc), dtype=float)
+        v = np.where(inside, self._dpp(tc), 0.0)
+        a = np.where(inside, self._ddpp(tc), 0.0)
+        return q, v, a
+
+    def to_config(self) -> dict[str, Any]:
+        """The ``{"type": "spline", ...}`` table of this trajectory."""
+        return {
+            "type": "spline",
+            "times": self.times.tolist(),
+            "waypoints": self.waypoints.tolist(),
+            "bc_type": self.bc_type,
+        }
+
+
+# ---------------------------------------------------------------------------- limits
+def check_limits(
+    traj: Trajectory,
+    robot: _HasLimits,
+    duration: float,
+    samples: int = 2000,
+    margin: float = 0.0,
+) -> None:
+    """Check that a trajectory respects a robot's position and velocity limits.
+
+    The trajectory is sampled at ``samples`` evenly spaced times on ``[0, duration]`` (knot
+    times of a :class:`Spline` and the ends of a :class:`Quintic` are added so their extremes
+    are not missed between samples).
+
+    Args:
+        traj: the trajectory.
+        robot: a :class:`~supertwist.Robot` or any object with ``position_limits`` (n, 2)
+            [rad or m] (``inf`` for continuous joints) and ``velocity_limits`` (n,) [rad/s or m/s].
+        duration: time span to check [s], > 0.
+        samples: number of sample times, >= 2.
+        margin: distance [rad or m] to keep from each position limit, >= 0.
+
+    Raises:
+        ConfigError: the earliest violation, naming the joint, the time, the value and the limit;
+            or a trajectory whose joint count differs from the robot's.
+    """
+    duration = _positive(duration, "duration", "check_limits")
+    if isinstance(samples, bool) or not isinstance(samples, int | np.integer) or samples < 2:
+        raise ConfigError(f"check_limits: samples must be an integer >= 2, got {samples!r}")
+    margin = float(margin)
+    if not math.isfinite(margin) or margin < 0:
+        raise ConfigError(f"check_limits: margin must be finite and >= 0 [rad], got {margin!r}")
+    plim = np.asarray(robot.position_limits, dtype=float)
+    vlim = np.asarray(robot.velocity_limits, dtype=float)
+    n = traj.dof
+    if plim.shape != (n, 2) or vlim.shape != (n,):
+        raise ConfigError(
+            f"check_limits: the trajectory has {n} joints but the robot's limits have shapes "
+            f"{plim.shape} and {vlim.shape}; build the trajectory for this robot"
+        )
+    names = list(getattr(robot, "joint_names", None) or [f"joint{i + 1}" for i in range(n)])
+    ts = np.linspace(0.0, duration, int(samples))
+    extra: list[np.ndarray] = []
+    if isinstance(traj, Spline):
+        extra.append(traj.times)
+    elif isinstance(traj, Quintic):
+        extra.append(np.array([traj.t0, traj.t0 + traj.duration / 2, traj.t0 + traj.duration]))
+    if extra:
+        more = np.concatenate(extra)
+        ts = np.unique(np.concatenate([ts, more[(more >= 0) & (more <= duration)]]))
+    q, v, _ = traj.sample(ts)
+    lower = plim[:, 0] + margin
+    upper = plim[:, 1] - margin
+    bad_p = (q < lower) | (q > upper)
+    bad_v = np.abs(v) > vlim
+    candidates: list[tuple[int, int, str]] = []
+    for kind, bad in (("position", bad_p), ("velocity", bad_v)):
+        if bad.any():
+            rows, cols = np.nonzero(bad)
+            k = int(np.argmin(rows))  # np.nonzero is row-major: the first is the earliest
+            candidates.append((int(rows[k]), int(cols[k]), kind))
+    if not candidates:
+        return None
+    i, j, kind = min(candidates)
+    t = ts[i]
+    if kind == "position":
+        val = q[i, j]
+        lim = f"[{plim[j, 0]:.4g}, {plim[j, 1]:.4g}]"
+        if margin > 0:
+            lim += f" less a margin of {margin:g}"
+        raise ConfigError(
+            f"trajectory leaves the position limits of joint {names[j]!r} at t = {t:.4g} s: "
+            f"position {val:.4g} outside {lim} [rad or m]; reduce the amplitude or move the "
+            "offset/waypoints inside the limits"
+        )
+    raise ConfigError(
+        f"trajectory exceeds the velocity limit of joint {names[j]!r} at t = {t:.4g} s: "
+        f"|velocity| = {abs(v[i, j]):.4g} > {vlim[j]:.4g} [rad/s or m/s]; slow it down "
+        "(lower frequency, longer duration or more widely spaced knots)"
+    )
+
+
+# ---------------------------------------------------------------------------- config
+_KEYS: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
+    # type: (required keys, optional keys)
+    "sinusoid": (("amplitude", "frequency"), ("phase", "offset")),
+    "quintic": (("q_start", "q_goal", "duration"), ("t0",)),
+    "spline": (("times", "waypoints"), ("bc_type",)),
+}
+
+
+def trajectory_from_config(cfg: Mapping[str, Any], dof: int) -> Trajectory:
+    """Build a trajectory from a scenario table (the inverse of ``Trajectory.to_config``).
+
+    Examples of tables::
+
+        {"type": "sinusoid", "amplitude": [1, 1], "frequency": [1, 1],
+         "phase": [0, 1.5708], "offset": [0, 0]}
+        {"type": "quintic", "q_start": [0, 0], "q_goal": [1, -1], "duration": 2.0, "t0": 0}
+        {"type": "spline", "times": [0, 1, 2], "waypoints": [[0, 0], [1, 0.5], [0, 0]],
+         "bc_type": "clamped"}
+
+    Scalars broadcast to ``dof`` joints for the sinusoid and quintic.
+
+    Args:
+        cfg: the table; ``type`` is one of ``sinusoid``, ``quintic``, ``spline``.
+        dof: the robot's number of joints n.
+
+    Returns:
+        The trajectory, with ``dof`` joints.
+
+    Raises:
+        ConfigError: unknown type, unknown or missing keys (the message lists the valid ones),
+            invalid values, or a joint count different from ``dof``.
+    """
+    if not isinstance(cfg, Mapping):
+        raise ConfigError(f"trajectory config must be a table (dict), got {type(cfg).__name__}")
+    kind = cfg.get("type")
+    if kind not in _KEYS:
+        raise ConfigError(
+            f"unknown trajectory type {kind!r}; valid types: {', '.join(sorted(_KEYS))}"
+        )
+    required, optional = _KEYS[kind]
+    valid = ("type", *required, *optional)
+    unknown = sorted(set(cfg) - set(valid))
+    if unknown:
+        raise ConfigError(
+            f"unknown key(s) {', '.join(unknown)} for a {kind} trajectory; "
+            f"valid keys: {', '.join(valid)}"
+        )
+    missing = [k for k in required if k not in cfg]
+    if missing:
+        raise ConfigError(
+            f"{kind} trajectory lacks the key(s) {', '.join(missing)}; "
+            f"required: {', '.join(required)}; optional: {', '.join(optional)}"
+        )
+    kw = {k: cfg[k] for k in (*required, *optional) if k in cfg}
+    traj: Trajectory
+    if kind == "sinusoid":
+        traj = Sinusoid(**kw, dof=dof)
+    elif kind == "quintic":
+        traj = Quintic(**kw, dof=dof)
+    else:
+        traj = Spline(
+            kw["times"], kw["waypoints"], cast(BoundaryCondition, kw.get("bc_type", "clamped"))
+        )
+    if traj.dof != dof:
+        raise ConfigError(
+            f"{kind} trajectory has {traj.dof} joints but the robot has {dof}; "
+            f"give {dof} values per waypoint/parameter"
+        )
+    return traj
