@@ -6,8 +6,40 @@ Each layer adds its parser here with one ``register`` call; see :mod:`supertwist
 from __future__ import annotations
 
 import argparse
+import sys
+
+
+def _cmd_run(args: argparse.Namespace) -> int:
+    from .run import print_summary, run_scenario
+
+    out = args.out or f"results/{args.scenario if '/' not in args.scenario else 'run'}"
+    res = run_scenario(
+        args.scenario, out, args.set, progress=not args.quiet, figures=not args.no_figures
+    )
+    print_summary(res)
+    if args.view:
+        view = getattr(sys.modules[__name__], "_open_view", None)
+        if view is None:
+            print("supertwist: --view is not available in this build", file=sys.stderr)
+            return 1
+        return int(view(res.directory))
+    return 0
 
 
 def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     """Add the run / view / compare subcommands (each module imports lazily)."""
-    # (filled as the layers land)
+    s = sub.add_parser("run", help="simulate a scenario; write result, metrics, figures")
+    s.add_argument("scenario", help="built-in name (paper, paper-tuned, ...) or a .toml file")
+    s.add_argument("--out", help="output directory (default results/<scenario>)")
+    s.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key, e.g. --set surface.p=7 (repeatable)",
+    )
+    s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.add_argument("--no-figures", action="store_true", help="skip the figures")
+    s.add_argument("--view", action="store_true", help="open the 3D playback after the run")
+    s.set_defaults(func=_cmd_run)
+    # (more subcommands below as the layers land)

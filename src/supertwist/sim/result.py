@@ -15,9 +15,20 @@ __all__ = ["SIGNALS", "SimResult"]
 
 #: Keys of ``result.npz`` (DESIGN.md), each an array of shape (N, n) except ``t`` (N,).
 SIGNALS = (
-    "t", "q", "v", "q_des", "v_des", "a_des", "q_meas",
-    "q_hat", "v_hat", "d_hat", "s", "tau", "tau_dist",
-)  # fmt: skip
+    "t",
+    "q",
+    "v",
+    "q_des",
+    "v_des",
+    "a_des",
+    "q_meas",
+    "q_hat",
+    "v_hat",
+    "d_hat",
+    "s",
+    "tau",
+    "tau_dist",
+)
 
 
 @dataclass

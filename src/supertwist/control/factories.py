@@ -1,0 +1,59 @@
+"""Built-in controller factories (see :mod:`supertwist.control.registry`)."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from ..errors import ConfigError
+from ..observers.hosm import HOSMObserver, LevantDifferentiator, Observer
+from .ntstc import NTSTController
+from .registry import register_controller
+from .surfaces import surface_from_config
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+__all__ = ["build_observer"]
+
+_OBSERVER_KEYS = {"type", "L", "gains", "lambdas"}
+_NTSTC_KEYS = {"type", "C", "k1", "k2", "compensation", "saturate", "effort_limits"}
+
+
+def _check_keys(table: dict[str, Any], valid: set[str], where: str) -> None:
+    unknown = sorted(set(table) - valid)
+    if unknown:
+        raise ConfigError(f"[{where}] has unknown keys {unknown}; valid keys: {sorted(valid)}")
+
+
+def build_observer(robot: Robot, dt: float, cfg: dict[str, Any]) -> Observer:
+    """The observer of an ``[observer]`` table: ``type = "hosm"`` (default) or ``"levant"``."""
+    _check_keys(cfg, _OBSERVER_KEYS, "observer")
+    kind = cfg.get("type", "hosm")
+    gains = cfg.get("gains", "standard")
+    kwargs: dict[str, Any] = {"L": cfg.get("L", 10.0), "gains": gains}
+    if "lambdas" in cfg:
+        kwargs["lambdas"] = cfg["lambdas"]
+    if kind == "hosm":
+        return HOSMObserver(robot, dt, **kwargs)
+    if kind == "levant":
+        return LevantDifferentiator(robot, dt, **kwargs)
+    raise ConfigError(f"unknown observer type {kind!r}; valid: 'hosm', 'levant'")
+
+
+@register_controller("ntstc", "non-singular terminal super-twisting + HOSM observer (the paper)")
+def _ntstc(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTController:
+    ctrl = dict(config.get("controller", {}))
+    _check_keys(ctrl, _NTSTC_KEYS, "controller")
+    k1, k2 = ctrl.get("k1"), ctrl.get("k2")
+    return NTSTController(
+        robot,
+        dt,
+        observer=build_observer(robot, dt, dict(config.get("observer", {}))),
+        surface=surface_from_config(dict(config.get("surface", {}))),
+        C=ctrl.get("C", 5.0) if k1 is None else None,
+        k1=k1,
+        k2=k2,
+        compensation=bool(ctrl.get("compensation", True)),
+        saturate=bool(ctrl.get("saturate", True)),
+        effort_limits=ctrl.get("effort_limits"),
+    )

@@ -1,0 +1,177 @@
+"""External disturbance torques ``tau_d(t, q, v)`` acting on the plant."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from ..errors import ConfigError
+
+__all__ = [
+    "ConstantTorque",
+    "Disturbance",
+    "Friction",
+    "SinusoidTorque",
+    "SumDisturbance",
+    "disturbance_from_config",
+]
+
+DisturbanceFn = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+
+
+def _vec(x: Any, n: int, what: str) -> np.ndarray:
+    arr = np.asarray(x, dtype=float)
+    try:
+        arr = np.broadcast_to(arr, (n,)).copy()
+    except ValueError:
+        raise ConfigError(f"{what} must be a number or {n} values, got shape {arr.shape}") from None
+    if not np.all(np.isfinite(arr)):
+        raise ConfigError(f"{what} must be finite, got {arr}")
+    return arr
+
+
+class Disturbance:
+    """Base class: a callable ``(t, q, v) -> tau_d`` [N m] with a TOML form."""
+
+    kind = ""
+
+    def __init__(self, n: int) -> None:
+        self.n = n
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:  # noqa: D102
+        raise NotImplementedError
+
+    def to_config(self) -> dict[str, Any]:
+        """The TOML table of this term."""
+        raise NotImplementedError
+
+
+class SinusoidTorque(Disturbance):
+    """``offset + amplitude sin(frequency t + phase)`` per joint.
+
+    Args:
+        n: number of joints.
+        amplitude: [N m].
+        frequency: [rad/s].
+        phase: [rad].
+        offset: [N m].
+    """
+
+    kind = "sinusoid"
+
+    def __init__(
+        self, n: int, amplitude: Any, frequency: Any, phase: Any = 0.0, offset: Any = 0.0
+    ) -> None:
+        super().__init__(n)
+        self.amplitude = _vec(amplitude, n, "disturbance amplitude")
+        self.frequency = _vec(frequency, n, "disturbance frequency")
+        self.phase = _vec(phase, n, "disturbance phase")
+        self.offset = _vec(offset, n, "disturbance offset")
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:  # noqa: D102
+        return self.offset + self.amplitude * np.sin(self.frequency * t + self.phase)
+
+    def to_config(self) -> dict[str, Any]:  # noqa: D102
+        return {
+            "type": self.kind,
+            "amplitude": self.amplitude.tolist(),
+            "frequency": self.frequency.tolist(),
+            "phase": self.phase.tolist(),
+            "offset": self.offset.tolist(),
+        }
+
+
+class ConstantTorque(Disturbance):
+    """A constant torque [N m] per joint."""
+
+    kind = "constant"
+
+    def __init__(self, n: int, value: Any) -> None:
+        super().__init__(n)
+        self.value = _vec(value, n, "constant disturbance value")
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:  # noqa: D102
+        return self.value.copy()
+
+    def to_config(self) -> dict[str, Any]:  # noqa: D102
+        return {"type": self.kind, "value": self.value.tolist()}
+
+
+class Friction(Disturbance):
+    """Joint friction ``-(viscous v + coulomb tanh(v / v_smooth))``.
+
+    The Coulomb term is smoothed over ``v_smooth`` so the plant stays an ODE that RK4 can
+    integrate; with a small ``v_smooth`` it approaches ``coulomb sign(v)``.
+
+    Args:
+        n: number of joints.
+        viscous: [N m s/rad], >= 0.
+        coulomb: [N m], >= 0.
+        v_smooth: [rad/s], > 0.
+    """
+
+    kind = "friction"
+
+    def __init__(
+        self, n: int, viscous: Any = 0.0, coulomb: Any = 0.0, v_smooth: float = 1e-3
+    ) -> None:
+        super().__init__(n)
+        self.viscous = _vec(viscous, n, "viscous friction")
+        self.coulomb = _vec(coulomb, n, "Coulomb friction")
+        if np.any(self.viscous < 0) or np.any(self.coulomb < 0):
+            raise ConfigError("friction coefficients must be >= 0")
+        if not (np.isfinite(v_smooth) and v_smooth > 0):
+            raise ConfigError(f"friction v_smooth must be > 0 [rad/s], got {v_smooth}")
+        self.v_smooth = float(v_smooth)
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:  # noqa: D102
+        return -(self.viscous * v + self.coulomb * np.tanh(v / self.v_smooth))
+
+    def to_config(self) -> dict[str, Any]:  # noqa: D102
+        return {
+            "type": self.kind,
+            "viscous": self.viscous.tolist(),
+            "coulomb": self.coulomb.tolist(),
+            "v_smooth": self.v_smooth,
+        }
+
+
+class SumDisturbance(Disturbance):
+    """The sum of several terms (an empty sum is zero)."""
+
+    kind = "sum"
+
+    def __init__(self, n: int, terms: Sequence[Disturbance]) -> None:
+        super().__init__(n)
+        self.terms = list(terms)
+
+    def __call__(self, t: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:  # noqa: D102
+        out = np.zeros(self.n)
+        for term in self.terms:
+            out = out + term(t, q, v)
+        return out
+
+    def to_config(self) -> dict[str, Any]:  # noqa: D102
+        return {"terms": [t.to_config() for t in self.terms]}
+
+
+_KINDS: dict[str, type[Disturbance]] = {
+    c.kind: c for c in (SinusoidTorque, ConstantTorque, Friction)
+}
+
+
+def disturbance_from_config(terms: Sequence[dict[str, Any]], n: int) -> SumDisturbance:
+    """Build the sum of the ``[[disturbances]]`` tables of a scenario."""
+    out = []
+    for i, cfg in enumerate(terms):
+        cfg = dict(cfg)
+        kind = cfg.pop("type", None)
+        if kind not in _KINDS:
+            raise ConfigError(f"disturbances[{i}]: unknown type {kind!r}; valid: {sorted(_KINDS)}")
+        try:
+            out.append(_KINDS[kind](n, **cfg))
+        except TypeError as exc:
+            raise ConfigError(f"disturbances[{i}] ({kind}): {exc}") from None
+    return SumDisturbance(n, out)
