@@ -5,6 +5,15 @@ encoder positions; a non-singular terminal super-twisting controller tracks a tr
 Pinocchio dynamics of any serial-arm URDF.
 """
 
+from .analysis.metrics import Metrics, compute_metrics
+from .control import (
+    Controller,
+    FastNonsingularTerminalSurface,
+    LinearSurface,
+    NonsingularTerminalSurface,
+    NTSTController,
+    SuperTwisting,
+)
 from .errors import (
     ConfigError,
     MissingMeshWarning,
@@ -14,23 +23,44 @@ from .errors import (
     UnknownRobotError,
     URDFError,
 )
+from .observers import HOSMObserver, LevantDifferentiator
 from .paper_arm import PaperArm
 from .robot import Robot, load_robot
 from .robots import available_robots
+from .scenarios import Scenario, load_scenario
+from .sim import Quintic, Sensor, SimResult, Sinusoid, Spline, simulate
 
 __version__ = "0.1.0"
 
 __all__ = [
     "ConfigError",
+    "Controller",
+    "FastNonsingularTerminalSurface",
+    "HOSMObserver",
+    "LevantDifferentiator",
+    "LinearSurface",
+    "Metrics",
     "MissingMeshWarning",
     "ModelCheckError",
+    "NTSTController",
+    "NonsingularTerminalSurface",
     "PaperArm",
+    "Quintic",
     "Robot",
+    "Scenario",
+    "Sensor",
+    "SimResult",
     "SimulationError",
+    "Sinusoid",
+    "Spline",
+    "SuperTwisting",
     "SupertwistError",
     "URDFError",
     "UnknownRobotError",
     "__version__",
     "available_robots",
+    "compute_metrics",
     "load_robot",
+    "load_scenario",
+    "simulate",
 ]
