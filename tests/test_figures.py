@@ -144,3 +144,16 @@ def test_peak_abs_is_an_upper_envelope() -> None:
     for b in range(200):
         assert yr[b + 1] == np.abs(y[edges[b] : edges[b + 1]]).max()
         assert edges[b] <= np.searchsorted(t, tr[b + 1]) < edges[b + 1]
+
+
+def test_second_half_inset_only_when_it_adds_information() -> None:
+    from supertwist.analysis.figures import _Context, _error_figure
+
+    res = synthetic_result(2, duration=2.0, dt=1e-3)
+    ctx = _Context(res)
+    # tracking error: 0.3 rad transient, 1e-4 rad steady state -> zoomed inset
+    fig = _error_figure(ctx, "error", "e", "$e$", "$e$", "[rad]")
+    assert len(fig.axes[0].child_axes) == 1
+    # tau is stationary: the second half is as large as the run, an inset would hide data
+    fig = _error_figure(ctx, "tau", "tau", "$u$", "$u$", "[N m]")
+    assert len(fig.axes[0].child_axes) == 0

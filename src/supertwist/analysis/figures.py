@@ -27,9 +27,11 @@ For n != 2 the per-link figures 1 to 4 become per-joint grids (one subplot per j
   ``|v_hat - v|``.
 
 Figures 5 to 10 are the same for every n. The error figures (5, 6, 7, 9, 10) have two panels:
-the signed error of every joint on a linear scale, and the peak ``|error|`` per pixel column on
-a log scale, so that a 1e-4 rad steady-state error is readable next to a 1 rad initial transient
-(the dotted line marks the second half of the run, over which the metrics are computed).
+the signed error of every joint on a linear scale (with an inset zoomed on the second half of
+the run when that is much smaller than the transient), and the peak ``|error|`` per pixel column
+on a log scale, so that a 1e-4 rad steady-state error is readable next to a 1 rad initial
+transient (the dotted line marks the second half of the run, over which the metrics are
+computed). Joints are told apart by colour, with one legend outside the panels.
 Figure 8 has one panel per joint, since joint torques differ by orders of magnitude.
 
 Runs have ~1e5 samples; every curve is reduced to the minimum and maximum of each pixel-wide
@@ -68,6 +70,7 @@ FIGURE_NAMES = (
 )
 
 _DPI = 120
+_ZOOM_RATIO = 0.2  # inset the second half when its peak is below this fraction of the run's
 _BINS = 1200  # time bins per curve: about one per pixel column at the widest panel
 _DESIRED = {"color": "k", "ls": "--", "lw": 1.2}
 _ACTUAL = {"color": "C0", "ls": "-", "lw": 1.4}
@@ -325,9 +328,15 @@ def _joint_error_grid_figure(ctx: _Context, kind: str) -> Figure:
 
 
 def _second_half_inset(ax: Axes, t: np.ndarray, e: np.ndarray) -> None:
-    """Inset of the signed signal over the second half of the run, on its own y-scale."""
+    """Inset of the signed signal over the second half of the run, on its own y-scale.
+
+    Drawn only when the second half is small next to the transient (else it would hide data).
+    """
     i0 = int(np.searchsorted(t, 0.5 * (t[0] + t[-1])))
     if t.shape[0] - i0 < 2 or not np.any(np.isfinite(e[i0:])):
+        return
+    late, full = np.nanmax(np.abs(e[i0:])), np.nanmax(np.abs(e))
+    if not late < _ZOOM_RATIO * full:  # the main panel already shows the second half well
         return
     ins = ax.inset_axes((0.52, 0.56, 0.46, 0.40))
     for j in range(e.shape[1]):
@@ -459,8 +468,8 @@ def plot_figures(result: Any, out_dir: str | Path) -> list[Path]:
             ctx,
             "velocity_estimation_error",
             "Velocity estimation error",
-            r"$\tilde{\dot q}$",
-            r"$\tilde{\dot q} = \hat{\dot q} - \dot q$",
+            r"$\tilde v$",
+            r"$\tilde v = \hat{\dot q} - \dot q$",
             "[rad/s]",
         ),
     ]
