@@ -42,4 +42,21 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     s.add_argument("--no-figures", action="store_true", help="skip the figures")
     s.add_argument("--view", action="store_true", help="open the 3D playback after the run")
     s.set_defaults(func=_cmd_run)
+
+    # view: browser 3D playback (supertwist.viz imports meshcat, so only when called)
+    def _cmd_view(args: argparse.Namespace) -> int:
+        from .viz._cli import cmd_view
+
+        return cmd_view(args)
+
+    s = sub.add_parser("view", help="3D playback of a saved run in the browser (MeshCat)")
+    s.add_argument("dir", help="result directory (written by `supertwist run --out DIR`)")
+    s.add_argument("--host", default="127.0.0.1", help="listen address (default 127.0.0.1)")
+    s.add_argument(
+        "--port", type=int, default=None, help="first web port to try (default 7000; next free)"
+    )
+    s.add_argument("--html", metavar="FILE", help="write a self-contained page instead of serving")
+    s.add_argument("--speed", type=float, default=1.0, help="playback speed (1 = recorded time)")
+    s.add_argument("--fps", type=float, default=30.0, help="animation frame rate (default 30)")
+    s.set_defaults(func=_cmd_view)
     # (more subcommands below as the layers land)

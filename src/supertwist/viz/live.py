@@ -1,0 +1,111 @@
+"""Live view of a running simulation or controller: :class:`LiveView`."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from ..robot import Robot
+from ._server import MeshcatServer, ViewerError
+from .scene import RobotScene, joint_points
+
+__all__ = ["LiveView"]
+
+
+class LiveView:
+    """Shows the robot (and a translucent ghost at the desired pose) while a loop runs.
+
+    Starts its own MeshCat server; open :attr:`url` in a browser. The caller throttles:
+    call :meth:`update` every ``round(1 / (live.rate_hz * dt))`` control steps of period ``dt``
+    (:meth:`steps_per_update` computes it). Each update sends one pose of the robot and one of
+    the ghost; nothing is buffered.
+
+    Example:
+        >>> with LiveView(robot) as live:  # doctest: +SKIP
+        ...     print("open", live.url)
+        ...     every = live.steps_per_update(dt)
+        ...     for k in range(steps):
+        ...         ...  # one control step
+        ...         if k % every == 0:
+        ...             live.update(k * dt, q, q_des)
+
+    Args:
+        robot: the arm.
+        rate_hz: display rate the caller aims at [frames/s of simulated time].
+        host: address the web server listens on (127.0.0.1: this machine only).
+        port: first web port to try; None starts at 7000 and takes the next free one.
+        ghost: draw the ghost at q_des.
+        timeout: seconds to wait for the server to start and for each update [s].
+    """
+
+    def __init__(
+        self,
+        robot: Robot,
+        rate_hz: float = 30.0,
+        host: str = "127.0.0.1",
+        port: int | None = None,
+        *,
+        ghost: bool = True,
+        timeout: float = 20.0,
+    ) -> None:
+        if not (math.isfinite(rate_hz) and rate_hz > 0):
+            raise ViewerError(f"rate_hz must be a finite number > 0 [Hz], got {rate_hz}")
+        self.robot = robot
+        self.rate_hz = float(rate_hz)
+        self.t: float | None = None
+        self.frames = 0
+        self._server = MeshcatServer(host, port, timeout=timeout).start()
+        try:
+            self._scene = RobotScene(self._server.visualizer(), robot, ghost=ghost)
+            self._scene.frame_camera(_view_points(robot))
+        except BaseException:
+            self._server.close()
+            raise
+
+    @property
+    def url(self) -> str:
+        """The page to open in a browser."""
+        return self._server.url
+
+    @property
+    def server(self) -> MeshcatServer:
+        """The managed server."""
+        return self._server
+
+    def steps_per_update(self, dt: float) -> int:
+        """Control steps between two updates for a loop of period ``dt`` [s] (at least 1)."""
+        if not (math.isfinite(dt) and dt > 0):
+            raise ViewerError(f"dt must be a finite number > 0 [s], got {dt}")
+        return max(1, round(1.0 / (self.rate_hz * dt)))
+
+    def update(self, t: float, q: Any, q_des: Any = None) -> None:
+        """Show the robot at ``q`` and the ghost at ``q_des`` (both (n,) [rad]) at time t [s].
+
+        Raises:
+            ViewerError: the server stopped answering.
+        """
+        self._scene.display(np.asarray(q, dtype=float), None if q_des is None else q_des)
+        self.t = float(t)
+        self.frames += 1
+
+    def close(self) -> None:
+        """Stop the server; the page stops updating. Safe to call twice."""
+        self._server.close()
+
+    def __enter__(self) -> LiveView:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _view_points(robot: Robot) -> np.ndarray:
+    """Points the live camera keeps in view: the arm at its reference posture, with a margin."""
+    pts = joint_points(robot, [robot.reference_posture])
+    reach = float(np.max(np.linalg.norm(pts, axis=1)))
+    margin = 0.25 * max(reach, 0.2)
+    tool = pts[-1]
+    box = tool + margin * np.array([[1, 1, 1], [-1, -1, -1]], dtype=float)
+    return np.vstack([pts, box])
