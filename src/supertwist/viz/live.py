@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import threading
 from typing import Any
 
 import numpy as np
@@ -19,8 +20,12 @@ class LiveView:
 
     Starts its own MeshCat server; open :attr:`url` in a browser. The caller throttles:
     call :meth:`update` every ``round(1 / (live.rate_hz * dt))`` control steps of period ``dt``
-    (:meth:`steps_per_update` computes it). Each update sends one pose of the robot and one of
-    the ghost; nothing is buffered.
+    (:meth:`steps_per_update` computes it).
+
+    :meth:`update` only copies the poses into a one-slot mailbox; a background thread sends the
+    latest one to the server (one ``display`` of the robot and one of the ghost). When the loop
+    posts faster than the server takes them, intermediate poses are dropped, never queued, so
+    the view cannot fall behind and the loop is not slowed by the round trips.
 
     Example:
         >>> with LiveView(robot) as live:  # doctest: +SKIP
@@ -38,6 +43,8 @@ class LiveView:
         port: first web port to try; None starts at 7000 and takes the next free one.
         ghost: draw the ghost at q_des.
         timeout: seconds to wait for the server to start and for each update [s].
+        background: send from a background thread (default); False sends inside
+            :meth:`update` (simpler to reason about, slower for the caller).
     """
 
     def __init__(
@@ -49,6 +56,7 @@ class LiveView:
         *,
         ghost: bool = True,
         timeout: float = 20.0,
+        background: bool = True,
     ) -> None:
         if not (math.isfinite(rate_hz) and rate_hz > 0):
             raise ViewerError(f"rate_hz must be a finite number > 0 [Hz], got {rate_hz}")
@@ -56,6 +64,12 @@ class LiveView:
         self.rate_hz = float(rate_hz)
         self.t: float | None = None
         self.frames = 0
+        self.sent = 0
+        self._pending: tuple[np.ndarray, np.ndarray | None] | None = None
+        self._error: BaseException | None = None
+        self._closing = False
+        self._cond = threading.Condition()
+        self._thread: threading.Thread | None = None
         self._server = MeshcatServer(host, port, timeout=timeout).start()
         try:
             self._scene = RobotScene(self._server.visualizer(), robot, ghost=ghost)
@@ -63,6 +77,9 @@ class LiveView:
         except BaseException:
             self._server.close()
             raise
+        if background:
+            self._thread = threading.Thread(target=self._sender, name="LiveView", daemon=True)
+            self._thread.start()
 
     @property
     def url(self) -> str:
@@ -84,14 +101,73 @@ class LiveView:
         """Show the robot at ``q`` and the ghost at ``q_des`` (both (n,) [rad]) at time t [s].
 
         Raises:
-            ViewerError: the server stopped answering.
+            ViewerError: the server stopped answering (raised by the next call after it
+                happened, in background mode).
         """
-        self._scene.display(np.asarray(q, dtype=float), None if q_des is None else q_des)
+        q_arr = np.array(q, dtype=float)
+        qd_arr = None if q_des is None else np.array(q_des, dtype=float)
         self.t = float(t)
         self.frames += 1
+        if self._thread is None:
+            self._scene.display(q_arr, qd_arr)
+            self.sent += 1
+            return
+        with self._cond:
+            if self._error is not None:
+                raise self._error
+            self._pending = (q_arr, qd_arr)
+            self._cond.notify()
+
+    def flush(self, timeout: float = 5.0) -> None:
+        """Wait until the last pose given to :meth:`update` has been sent [s].
+
+        Raises:
+            ViewerError: not sent within ``timeout``, or sending failed.
+        """
+        if self._thread is None:
+            return
+        with self._cond:
+            done = self._cond.wait_for(
+                lambda: self._pending is None or self._error is not None, timeout
+            )
+            if self._error is not None:
+                raise self._error
+        if not done:
+            raise ViewerError(f"LiveView: the last pose was not sent within {timeout:g} s")
+
+    def _sender(self) -> None:
+        while True:
+            with self._cond:
+                self._cond.wait_for(lambda: self._pending is not None or self._closing)
+                if self._pending is None:
+                    return
+                q, q_des = self._pending
+            try:
+                self._scene.display(q, q_des)
+            except BaseException as exc:  # reported to the caller by update()/flush()/close()
+                with self._cond:
+                    self._error = exc
+                    self._pending = None
+                    self._cond.notify_all()
+                return
+            with self._cond:
+                self.sent += 1
+                if self._pending is not None and self._pending[0] is q:
+                    self._pending = None
+                self._cond.notify_all()
 
     def close(self) -> None:
-        """Stop the server; the page stops updating. Safe to call twice."""
+        """Send the last pose, stop the sender and the server. Safe to call twice."""
+        if self._thread is not None:
+            try:
+                self.flush(timeout=self._server.timeout)
+            except ViewerError:
+                pass
+            with self._cond:
+                self._closing = True
+                self._cond.notify_all()
+            self._thread.join(self._server.timeout)
+            self._thread = None
         self._server.close()
 
     def __enter__(self) -> LiveView:
