@@ -9,6 +9,11 @@ with explicit Euler at the control period, with measurement ``y = q`` and ``eps 
     z1' = z2 + a2 sig(eps)^(1/3) + f0(y, z1, tau)       # f0 = M0^-1 (tau - C0 z1 - G0)
     z2' = a3 sign(eps)
 
+Time alignment: ``update(y_k, tau, steps)`` advances the estimates from t_(k-1) to t_k with
+the previous measurement and the torque held over that period (explicit Euler), so that after
+the update (z0, z1, z2) estimate the state at t_k, the time of ``y_k``; ``y_k`` enters at the
+next update. (Using ``y_k`` in the step would give estimates of t_(k+1), one period ahead.)
+
 With the nominal forward dynamics ``f0`` injected (:class:`HOSMObserver`), ``z0 -> q``,
 ``z1 -> q'`` and ``z2 -> d = q'' - f0(q, q', tau)``, the lumped disturbance at acceleration
 level, in finite time when ``|d'| <= L``. Without it (:class:`LevantDifferentiator`), ``z2 -> q''``.
@@ -94,12 +99,14 @@ class Observer(ABC):
         self.z0 = np.zeros(self.n)
         self.z1 = np.zeros(self.n)
         self.z2 = np.zeros(self.n)
+        self._y = np.zeros(self.n)
 
     def reset(self, y0: np.ndarray, v0: np.ndarray | None = None) -> None:
         """Start from z0 = y0, z1 = v0 (default 0), z2 = 0."""
         self.z0 = np.array(y0, dtype=float)
         self.z1 = np.zeros(self.n) if v0 is None else np.array(v0, dtype=float)
         self.z2 = np.zeros(self.n)
+        self._y = self.z0.copy()
 
     @abstractmethod
     def update(self, y: np.ndarray, tau: np.ndarray, steps: int = 1) -> None:
@@ -144,17 +151,18 @@ class HOSMObserver(Observer):
         self.a1, self.a2, self.a3 = hosm_gains(L, gains, lambdas)
 
     def update(self, y: np.ndarray, tau: np.ndarray, steps: int = 1) -> None:
-        """Euler step(s) of the observer with the latest measurement y and held torque tau."""
+        """Euler step(s) from the previous measurement and the held torque; then store y."""
         h = self.dt
+        y_prev = self._y
         for _ in range(steps):
-            eps = y - self.z0
-            ae = np.abs(eps)
+            eps = y_prev - self.z0
             sg = np.sign(eps)
-            c = np.cbrt(ae)
-            f0 = self._f0(y, self.z1, tau)
+            c = np.cbrt(np.abs(eps))
+            f0 = self._f0(y_prev, self.z1, tau)
             self.z0 = self.z0 + h * (self.z1 + self.a1 * c * c * sg)
             self.z1 = self.z1 + h * (self.z2 + self.a2 * c * sg + f0)
             self.z2 = self.z2 + h * (self.a3 * sg)
+        self._y = np.array(y, dtype=float)
 
 
 class LevantDifferentiator(Observer):
@@ -184,14 +192,14 @@ class LevantDifferentiator(Observer):
         self.L = L
         self.gains = gains
         self.a1, self.a2, self.a3 = hosm_gains(L, gains, lambdas)
-        self._y = np.zeros(self.n)
         self._tau = np.zeros(self.n)
 
     def update(self, y: np.ndarray, tau: np.ndarray, steps: int = 1) -> None:
-        """Euler step(s) of the differentiator with the latest measurement y."""
+        """Euler step(s) from the previous measurement; then store y."""
         h = self.dt
+        y_prev = self._y
         for _ in range(steps):
-            eps = y - self.z0
+            eps = y_prev - self.z0
             sg = np.sign(eps)
             c = np.cbrt(np.abs(eps))
             self.z0 = self.z0 + h * (self.z1 + self.a1 * c * c * sg)
