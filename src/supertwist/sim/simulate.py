@@ -113,7 +113,7 @@ def simulate(
     bar = _progress(n_steps, progress, sc.name)
     obs = ctrl.observer
     wall0 = time.perf_counter()
-    k = 0
+    k = done = 0
     try:
         for k in range(rows):
             t = t_arr[k]
@@ -138,6 +138,7 @@ def simulate(
             rec["s"][k] = ctrl._s
             rec["tau"][k] = tau
             rec["tau_dist"][k] = plant.dist(t, q, v)
+            done = k + 1
             if every and k % every == 0:
                 live.update(t, q, qd)
             if k == n_steps:
@@ -163,14 +164,17 @@ def simulate(
             if bar is not None and k % 1000 == 999:
                 bar.update(1000)
     except SimulationError as exc:
-        exc.result = _result(sc, t_arr, rec, k + 1, time.perf_counter() - wall0, str(exc))  # type: ignore[attr-defined]
+        exc.result = _result(sc, t_arr, rec, done, time.perf_counter() - wall0, str(exc))  # type: ignore[attr-defined]
         raise
     except Exception as exc:
-        raise SimulationError(
-            f"simulation stopped at t = {t_arr[k]:.6g} s: {exc}",
+        err = SimulationError(
+            f"simulation stopped at t = {t_arr[k]:.6g} s: {exc}. Last good state: "
+            f"q = {np.array2string(q, precision=4)}, v = {np.array2string(v, precision=4)}",
             time=float(t_arr[k]),
             last_state=(q.copy(), v.copy()),
-        ) from exc
+        )
+        err.result = _result(sc, t_arr, rec, done, time.perf_counter() - wall0, str(err))  # type: ignore[attr-defined]
+        raise err from exc
     finally:
         if bar is not None:
             bar.close()
