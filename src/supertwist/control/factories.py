@@ -8,6 +8,7 @@ from ..errors import ConfigError
 from ..observers.hosm import HOSMObserver, LevantDifferentiator, Observer
 from .ntstc import NTSTController
 from .registry import register_controller
+from .super_twisting import stc_gains
 from .surfaces import surface_from_config
 
 if TYPE_CHECKING:
@@ -45,12 +46,28 @@ def _ntstc(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTController:
     ctrl = dict(config.get("controller", {}))
     _check_keys(ctrl, _NTSTC_KEYS, "controller")
     k1, k2 = ctrl.get("k1"), ctrl.get("k2")
+    C = ctrl.get("C", 5.0)
+    if isinstance(C, str):
+        raise ConfigError(
+            f"[controller] C = {C!r} is not a number; 'auto' is resolved by load_scenario / "
+            "build_scenario (supertwist.control.gains), give a number or a list per joint here"
+        )
+    if k1 is None and isinstance(C, list | tuple):
+        # one bound per joint: k1 = 1.5 sqrt(C_j), k2 = 1.1 C_j
+        if len(C) != robot.dof:
+            raise ConfigError(f"[controller] C has {len(C)} values; the robot has {robot.dof}")
+        per_joint = [stc_gains(float(c)) for c in C]
+        k1, k2 = [g[0] for g in per_joint], [g[1] for g in per_joint]
+    if isinstance(config.get("observer", {}).get("L"), str):
+        raise ConfigError(
+            "[observer] L = 'auto' is resolved by load_scenario / build_scenario; give a number"
+        )
     return NTSTController(
         robot,
         dt,
         observer=build_observer(robot, dt, dict(config.get("observer", {}))),
         surface=surface_from_config(dict(config.get("surface", {}))),
-        C=ctrl.get("C", 5.0) if k1 is None else None,
+        C=C if k1 is None else None,
         k1=k1,
         k2=k2,
         compensation=bool(ctrl.get("compensation", True)),

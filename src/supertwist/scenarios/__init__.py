@@ -7,13 +7,20 @@ the paper's values)::
     controller_type = "ntstc"
     [robot]        source = "paper_2dof"  gravity = 9.8  lock_joints = [..]  tip = ".."
     [plant]        mass_scale = 1.2  inertia_scale = ..  payload = 0.5  relative = 0.1  seed = 0
-    [initial]      q0 = [0.3, 0.7]  v0 = [0, 0]      (q0 may be "reference": the robot's posture)
+    [initial]      q0 = [0.3, 0.7]  v0 = [0, 0]  q0_offset = 0.05
+                   (q0 may be "reference": the robot's posture, or "trajectory": qd(0); v0 may be
+                   "trajectory": qd'(0); q0_offset [rad] is added to q0, scalar or per joint)
     [trajectory]   type = "sinusoid" ...  (see supertwist.sim.trajectories)
     [[disturbances]] type = "sinusoid" | "constant" | "friction" ...
     [sensor]       noise_std = 0  resolution = 0  seed = 0
     [observer]     type = "hosm"  L = 10  gains = "standard"
     [surface]      type = "nonsingular-terminal"  p = 5  q = 3  beta = 2.5
-    [controller]   C = 5  compensation = true  saturate = true
+    [controller]   C = 5  compensation = true  saturate = true   (C may be a list, one per joint)
+    [gains]        safety = 2  samples = 1000  mass_uncertainty = ..  payload = ..
+
+``L = "auto"``, ``C = "auto"`` and ``beta = "auto"`` are derived from the model at build time
+(:mod:`supertwist.control.gains`); the resolved configuration holds the numbers and
+``[gains] derived`` the bounds they come from.
 
 ``--set table.key=value`` overrides any key (the value is parsed as TOML).
 """
@@ -32,6 +39,7 @@ import numpy as np
 import tomli_w
 
 from ..control.base import Controller
+from ..control.gains import needs_auto, resolve_auto_gains
 from ..control.registry import make_controller
 from ..errors import ConfigError, MissingMeshWarning
 from ..robot import Robot, load_robot
@@ -62,10 +70,11 @@ _TOP = {
     "observer",
     "surface",
     "controller",
+    "gains",
 }
 _ROBOT = {"source", "gravity", "lock_joints", "tip"}
 _PLANT = {"mass_scale", "inertia_scale", "payload", "relative", "seed"}
-_INITIAL = {"q0", "v0"}
+_INITIAL = {"q0", "v0", "q0_offset"}
 
 
 def builtin_scenarios() -> list[str]:
@@ -256,15 +265,35 @@ def build_scenario(cfg: dict[str, Any], label: str = "<scenario>") -> Scenario:
         seed=plant_cfg.get("seed"),
     )
     init = _check_keys(cfg.get("initial", {}), _INITIAL, "initial")
-    q0_raw = init.get("q0", "reference")
-    q0 = robot.reference_posture if q0_raw == "reference" else np.asarray(q0_raw, dtype=float)
-    v0 = np.asarray(init.get("v0", np.zeros(n)), dtype=float)
-    for what, x in (("initial.q0", q0), ("initial.v0", v0)):
-        if x.shape != (n,) or not np.all(np.isfinite(x)):
-            raise ConfigError(f"{what} must be {n} finite values for {robot.name}, got {x}")
     if "trajectory" not in cfg:
         raise ConfigError(f"{label}: [trajectory] is missing")
     traj = trajectory_from_config(cfg["trajectory"], n)
+    q0_raw = init.get("q0", "reference")
+    v0_raw = init.get("v0", np.zeros(n))
+    qd0, vd0, _ = traj(0.0)
+    if q0_raw == "reference":
+        q0 = robot.reference_posture
+    elif q0_raw == "trajectory":
+        q0 = qd0
+    elif isinstance(q0_raw, str):
+        raise ConfigError(f"initial.q0 must be a list, 'reference' or 'trajectory', got {q0_raw!r}")
+    else:
+        q0 = np.asarray(q0_raw, dtype=float)
+    if isinstance(v0_raw, str):
+        if v0_raw != "trajectory":
+            raise ConfigError(f"initial.v0 must be a list or 'trajectory', got {v0_raw!r}")
+        v0 = vd0
+    else:
+        v0 = np.asarray(v0_raw, dtype=float)
+    try:
+        q0 = q0 + np.broadcast_to(np.asarray(init.get("q0_offset", 0.0), dtype=float), (n,))
+    except ValueError:
+        raise ConfigError(
+            f"initial.q0_offset must be a number or {n} values, got {init['q0_offset']!r}"
+        ) from None
+    for what, x in (("initial.q0", q0), ("initial.v0", v0)):
+        if x.shape != (n,) or not np.all(np.isfinite(x)):
+            raise ConfigError(f"{what} must be {n} finite values for {robot.name}, got {x}")
     dist_cfg = cfg.get("disturbances", [])
     if isinstance(dist_cfg, dict):
         dist_cfg = [dist_cfg]
@@ -281,6 +310,10 @@ def build_scenario(cfg: dict[str, Any], label: str = "<scenario>") -> Scenario:
     if isinstance(sub, bool) or not isinstance(sub, int) or sub < 1:
         raise ConfigError(f"plant_substeps must be an integer >= 1, got {sub}")
     ctype = cfg.get("controller_type", "ntstc")
+    if needs_auto(cfg):
+        cfg = resolve_auto_gains(
+            cfg, robot, traj, duration, q0, [t.to_config() for t in dist.terms]
+        )
     controller = make_controller(ctype, robot, dt, cfg)
     resolved = {
         "name": cfg.get("name", Path(label).stem),
@@ -299,6 +332,8 @@ def build_scenario(cfg: dict[str, Any], label: str = "<scenario>") -> Scenario:
         "surface": cfg.get("surface", {}),
         "controller": cfg.get("controller", {}),
     }
+    if "gains" in cfg:
+        resolved["gains"] = cfg["gains"]
     return Scenario(
         name=str(resolved["name"]),
         config=resolved,

@@ -1,0 +1,488 @@
+"""Gains derived from the model: the STC bound C, the observer bound L and the surface's beta.
+
+The NTSTC needs a bound ``C >= |delta'|`` (super-twisting gains ``k1 = 1.5 sqrt(C)``,
+``k2 = 1.1 C``) and the HOSM observer a bound ``L >= |d'|`` (gains ``a_i = l_i L^(i/3)``), where
+``d`` is the lumped disturbance at acceleration level (DESIGN.md):
+
+.. code-block:: text
+
+    d = q'' - M0^-1(q) (tau - C0(q, q') q' - G0(q))
+
+Along the desired trajectory, with the plant tracking it exactly (``q = qd``, ``q' = qd'``,
+``q'' = qd''``), the plant's torque is ``tau = ID(qd, vd, ad) - tau_d`` (``ID`` the true plant's
+inverse dynamics), so
+
+.. code-block:: text
+
+    d(t) = M0^-1(qd) [ID0(qd, vd, ad) - ID(qd, vd, ad) + tau_d(t)]
+
+Inverse dynamics is affine in each link's mass (center of mass and rotational inertia about it
+held, which is how :func:`supertwist.uncertainty.perturb` scales masses), in each link's
+rotational inertia factor and in a point payload's mass. With the per-link regressor columns
+``Y_i = ID(mass of link i doubled) - ID0`` (and ``R_i`` for the rotational inertia, ``P`` for a
+1 kg payload at the tool), the true plant inside the uncertainty set is
+
+.. code-block:: text
+
+    ID = ID0 + sum_i (s_i - 1) Y_i + sum_i (r_i - 1) R_i + m_p P,
+    |s_i - 1| <= mass_uncertainty,  |r_i - 1| <= inertia_uncertainty,  0 <= m_p <= payload
+
+so the worst case over that box is a sum of absolute values, per joint j and time t:
+
+.. code-block:: text
+
+    |d_j(t)|  <= sum_i eps_m |(M0^-1 Y_i)_j| + sum_i eps_I |(M0^-1 R_i)_j| + m_p |(M0^-1 P)_j|
+                 + sum_k |M0^-1|_jk tau_max_k
+    |d_j'(t)| <= the same with each column replaced by its time derivative, and the last term by
+                 sum_k |d/dt M0^-1|_jk tau_max_k + |M0^-1|_jk taudot_max_k
+
+(time derivatives by central differences along the trajectory, which is smooth). The bounds are
+exact for the box on the trajectory; the transient before the arm reaches it, the centre-of-mass
+shifts of a ``relative`` perturbation and the discretisation are what the safety factor covers:
+
+.. code-block:: text
+
+    C_j = max(safety * max_t |d_j'(t)|, min_bound)     (per joint)
+    L   = max(safety * max_j max_t |d_j'(t)|, min_bound)
+
+The surface constant ``beta`` comes from the trajectory's speed scale: on the surface ``s = 0``
+the error obeys ``e' = -(beta |e|)^(q/p) sign(e)`` and reaches 0 from ``e_ref`` in
+``t_s = e_ref^(1 - q/p) / ((1 - q/p) beta^(q/p))``. We ask ``t_s = 1 / omega`` with ``omega``
+the trajectory's fastest angular frequency ``max_j max|qd_j''| / max|qd_j'|`` and ``e_ref`` the
+largest initial offset (at least 0.01 rad), i.e.
+
+.. code-block:: text
+
+    beta = (omega e_ref^(1 - q/p) / (1 - q/p))^(p/q)
+"""
+
+from __future__ import annotations
+
+import copy
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import pinocchio as pin
+
+from ..errors import ConfigError
+
+if TYPE_CHECKING:
+    from ..robot import Robot
+
+__all__ = [
+    "AUTO",
+    "DerivedGains",
+    "Uncertainty",
+    "derive_gains",
+    "disturbance_bounds",
+    "resolve_auto_gains",
+    "surface_beta",
+]
+
+#: the value that asks for a derived gain in a scenario table
+AUTO = "auto"
+
+#: keys of the ``[gains]`` table of a scenario
+GAINS_KEYS = {
+    "safety",
+    "samples",
+    "min_bound",
+    "mass_uncertainty",
+    "inertia_uncertainty",
+    "payload",
+    "derived",
+}
+
+SampleFn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+@dataclass(frozen=True)
+class Uncertainty:
+    """What the designer knows about the true plant and the disturbance.
+
+    Attributes:
+        mass_uncertainty: each link's mass lies in ``[1 - eps, 1 + eps]`` times nominal (>= 0).
+        inertia_uncertainty: each link's rotational inertia about its center of mass lies in
+            ``[1 - eps, 1 + eps]`` times nominal (>= 0).
+        payload: a point mass in ``[0, payload]`` [kg] at the tool frame may be attached.
+        torque_bound: ``|tau_d_j| <= torque_bound_j`` [N m], shape (n,).
+        torque_rate_bound: ``|tau_d_j'| <= torque_rate_bound_j`` [N m/s], shape (n,).
+    """
+
+    mass_uncertainty: float = 0.0
+    inertia_uncertainty: float = 0.0
+    payload: float = 0.0
+    torque_bound: np.ndarray | None = None
+    torque_rate_bound: np.ndarray | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("mass_uncertainty", "inertia_uncertainty", "payload"):
+            val = getattr(self, name)
+            if not (np.isfinite(val) and val >= 0):
+                raise ConfigError(f"gains: {name} must be finite and >= 0, got {val}")
+
+
+@dataclass
+class DerivedGains:
+    """The result of :func:`derive_gains`.
+
+    Attributes:
+        C: STC bound per joint [rad/s^3] (gains ``k1 = 1.5 sqrt(C)``, ``k2 = 1.1 C``).
+        L: observer bound [rad/s^3] (one for all joints: the observer's gains are scalars).
+        beta: surface constant [rad^(p/q - 1) s^(-p/q)] (None when not asked for).
+        d_max: bound on |d| along the trajectory, per joint [rad/s^2].
+        d_dot_max: bound on |d'| along the trajectory, per joint [rad/s^3].
+        minv_norm_max: max over the samples of the spectral norm ||M0^-1|| [1/(kg m^2)].
+        safety: the safety factor used.
+        samples: number of trajectory samples.
+    """
+
+    C: np.ndarray
+    L: float
+    d_max: np.ndarray
+    d_dot_max: np.ndarray
+    minv_norm_max: float
+    safety: float
+    samples: int
+    beta: float | None = None
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def to_config(self) -> dict[str, Any]:
+        """The ``[gains.derived]`` table written to a resolved scenario (informational)."""
+        out: dict[str, Any] = {
+            "C": [float(x) for x in self.C],
+            "L": float(self.L),
+            "d_max": [float(x) for x in self.d_max],
+            "d_dot_max": [float(x) for x in self.d_dot_max],
+            "minv_norm_max": float(self.minv_norm_max),
+        }
+        if self.beta is not None:
+            out["beta"] = float(self.beta)
+        out.update(self.extra)
+        return out
+
+
+def _model_with(model: pin.Model, joint: int, mass: float = 1.0, inertia: float = 1.0) -> pin.Model:
+    m = pin.Model(model)
+    Y = m.inertias[joint]
+    m.inertias[joint] = pin.Inertia(Y.mass * mass, Y.lever.copy(), Y.inertia * inertia)
+    return m
+
+
+def _with_payload(robot: Robot, mass: float) -> pin.Model:
+    m = pin.Model(robot.model)
+    frame = m.frames[m.getFrameId(robot.tool_frame)]
+    m.inertias[frame.parentJoint] += pin.Inertia(
+        mass, frame.placement.translation.copy(), np.zeros((3, 3))
+    )
+    return m
+
+
+def derive_gains(
+    robot: Robot,
+    trajectory: SampleFn | Any,
+    duration: float,
+    uncertainty: Uncertainty,
+    *,
+    safety: float = 2.0,
+    samples: int = 1000,
+    min_bound: float = 1.0,
+) -> DerivedGains:
+    """Bounds of the lumped disturbance along a trajectory, and the gains C and L from them.
+
+    See the module docstring for the derivation.
+
+    Args:
+        robot: the nominal model M0, C0, G0 (what the controller and the observer use).
+        trajectory: a :class:`~supertwist.sim.trajectories.Trajectory` (anything with
+            ``sample(ts) -> (Q, V, A)``) or such a function.
+        duration: time span to sample [s], > 0.
+        uncertainty: the known perturbation magnitudes and disturbance bounds.
+        safety: factor on the bounds (>= 1).
+        samples: number of sample times on ``[0, duration]`` (>= 10).
+        min_bound: floor of C and L [rad/s^3], > 0 (a perfectly known plant still needs gains).
+
+    Returns:
+        The :class:`DerivedGains`.
+
+    Raises:
+        ConfigError: invalid arguments.
+    """
+    if not (np.isfinite(duration) and duration > 0):
+        raise ConfigError(f"gains: duration must be > 0 [s], got {duration}")
+    if not (np.isfinite(safety) and safety >= 1):
+        raise ConfigError(f"gains: safety factor must be >= 1, got {safety}")
+    if isinstance(samples, bool) or not isinstance(samples, int) or samples < 10:
+        raise ConfigError(f"gains: samples must be an integer >= 10, got {samples!r}")
+    if not (np.isfinite(min_bound) and min_bound > 0):
+        raise ConfigError(f"gains: min_bound must be > 0 [rad/s^3], got {min_bound}")
+    sample: SampleFn = trajectory.sample if hasattr(trajectory, "sample") else trajectory
+    n = robot.dof
+    u = uncertainty
+    tau_max = np.zeros(n) if u.torque_bound is None else np.broadcast_to(u.torque_bound, (n,))
+    rate_max = (
+        np.zeros(n) if u.torque_rate_bound is None else np.broadcast_to(u.torque_rate_bound, (n,))
+    )
+    ts = np.linspace(0.0, float(duration), samples)
+    Q, V, A = sample(ts)
+    # columns of the uncertainty: (magnitude, model); ID(model) - ID0 is the regressor column
+    columns: list[tuple[float, pin.Model]] = []
+    if u.mass_uncertainty > 0:
+        columns += [
+            (u.mass_uncertainty, _model_with(robot.model, j, mass=2.0)) for j in range(1, n + 1)
+        ]
+    if u.inertia_uncertainty > 0:
+        columns += [
+            (u.inertia_uncertainty, _model_with(robot.model, j, inertia=2.0))
+            for j in range(1, n + 1)
+        ]
+    if u.payload > 0:
+        columns.append((u.payload, _with_payload(robot, 1.0)))
+    m0 = robot.model
+    d0 = m0.createData()
+    datas = [m.createData() for _, m in columns]
+    mags = np.array([c for c, _ in columns])
+    # D[k, c, j] = (M0^-1 Y_c)_j at sample k; Minv[k] = M0^-1 at sample k
+    D = np.zeros((samples, len(columns), n))
+    Minv = np.zeros((samples, n, n))
+    for k in range(samples):
+        qp = robot._to_pin(Q[k])
+        tau0 = pin.rnea(m0, d0, qp, V[k], A[k])
+        mi = pin.computeMinverse(m0, d0, qp)
+        mi = np.triu(mi) + np.triu(mi, 1).T
+        Minv[k] = mi
+        for c, ((_, m), dc) in enumerate(zip(columns, datas, strict=True)):
+            D[k, c] = mi @ (pin.rnea(m, dc, qp, V[k], A[k]) - tau0)
+    h = ts[1] - ts[0]
+    dD = np.gradient(D, h, axis=0)
+    dMinv = np.gradient(Minv, h, axis=0)
+    absM = np.abs(Minv)
+    d_bound = np.einsum("c,kcj->kj", mags, np.abs(D)) + absM @ tau_max
+    dd_bound = np.einsum("c,kcj->kj", mags, np.abs(dD)) + np.abs(dMinv) @ tau_max + absM @ rate_max
+    d_max = d_bound.max(axis=0)
+    d_dot_max = dd_bound.max(axis=0)
+    C = np.maximum(safety * d_dot_max, min_bound)
+    L = float(max(safety * float(d_dot_max.max()), min_bound))
+    minv_norm = float(max(np.linalg.norm(Minv[k], 2) for k in range(0, samples, 10)))
+    return DerivedGains(
+        C=C,
+        L=L,
+        d_max=d_max,
+        d_dot_max=d_dot_max,
+        minv_norm_max=minv_norm,
+        safety=float(safety),
+        samples=samples,
+    )
+
+
+def surface_beta(
+    trajectory: SampleFn | Any,
+    duration: float,
+    p: int,
+    q: int,
+    e_ref: float,
+    samples: int = 1000,
+) -> float:
+    """The surface constant beta from the trajectory's speed scale (module docstring).
+
+    Args:
+        trajectory: a trajectory (``sample(ts)``) or such a function.
+        duration: time span to sample [s].
+        p: surface exponent numerator (odd).
+        q: surface exponent denominator (odd), 1 < p/q < 2.
+        e_ref: the initial position offset to remove [rad], floored at 0.01 rad.
+        samples: number of sample times.
+
+    Returns:
+        beta [rad^(p/q - 1) s^(-p/q)] such that the sliding phase from ``e_ref`` lasts
+        ``1 / omega`` seconds (``omega = 1 rad/s`` for a trajectory at rest).
+    """
+    sample: SampleFn = trajectory.sample if hasattr(trajectory, "sample") else trajectory
+    _, V, A = sample(np.linspace(0.0, float(duration), samples))
+    vmax = np.abs(V).max(axis=0)
+    amax = np.abs(A).max(axis=0)
+    moving = vmax > 1e-9
+    omega = float((amax[moving] / vmax[moving]).max()) if moving.any() else 1.0
+    omega = max(omega, 1e-3)
+    r = q / p
+    e = max(float(e_ref), 0.01)
+    return float((omega * e ** (1.0 - r) / (1.0 - r)) ** (1.0 / r))
+
+
+def disturbance_bounds(
+    terms: Sequence[Mapping[str, Any]], n: int, speed: np.ndarray, accel: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Per-joint bounds on |tau_d| and |tau_d'| from ``[[disturbances]]`` tables.
+
+    ``sinusoid``: ``|offset| + |amplitude|`` and ``|amplitude frequency|``; ``constant``:
+    ``|value|`` and 0; ``friction``: ``viscous |v| + coulomb`` and
+    ``(viscous + coulomb / v_smooth) |a|`` with the trajectory's peak speed and acceleration.
+
+    Args:
+        terms: the resolved disturbance tables (each with ``type``).
+        n: number of joints.
+        speed: peak |qd'| per joint [rad/s].
+        accel: peak |qd''| per joint [rad/s^2].
+
+    Returns:
+        ``(torque_bound, torque_rate_bound)``, each (n,) [N m], [N m/s].
+
+    Raises:
+        ConfigError: a disturbance type whose bound is not known.
+    """
+    bound = np.zeros(n)
+    rate = np.zeros(n)
+
+    def vec(x: Any) -> np.ndarray:
+        return np.abs(np.broadcast_to(np.asarray(x, dtype=float), (n,)))
+
+    for i, t in enumerate(terms):
+        kind = t.get("type")
+        if kind == "sinusoid":
+            amp = vec(t.get("amplitude", 0.0))
+            bound += vec(t.get("offset", 0.0)) + amp
+            rate += amp * vec(t.get("frequency", 0.0))
+        elif kind == "constant":
+            bound += vec(t.get("value", 0.0))
+        elif kind == "friction":
+            b, c = vec(t.get("viscous", 0.0)), vec(t.get("coulomb", 0.0))
+            vs = float(t.get("v_smooth", 1e-3))
+            bound += b * speed + c
+            rate += (b + c / vs) * accel
+        else:
+            raise ConfigError(
+                f"disturbances[{i}]: no known bound for type {kind!r}, so gains cannot be "
+                "derived ('auto'); give [observer] L and [controller] C as numbers"
+            )
+    return bound, rate
+
+
+def _is_auto(x: Any) -> bool:
+    return isinstance(x, str) and x == AUTO
+
+
+def needs_auto(cfg: Mapping[str, Any]) -> bool:
+    """True when a scenario asks for a derived gain (``"auto"``)."""
+    return (
+        _is_auto(cfg.get("observer", {}).get("L"))
+        or _is_auto(cfg.get("controller", {}).get("C"))
+        or _is_auto(cfg.get("surface", {}).get("beta"))
+    )
+
+
+def _uncertainty_from_plant(plant: Mapping[str, Any], gains: Mapping[str, Any]) -> dict[str, float]:
+    """Default uncertainty magnitudes: what the ``[plant]`` table perturbs, if not given."""
+
+    def spread(x: Any) -> float:
+        if x is None:
+            return 0.0
+        vals = list(x.values()) if isinstance(x, Mapping) else np.atleast_1d(x).tolist()
+        return float(max(abs(float(v) - 1.0) for v in vals)) if vals else 0.0
+
+    rel = float(plant.get("relative") or 0.0)
+    pay = plant.get("payload") or 0.0
+    pay_mass = float(pay[0] if isinstance(pay, list | tuple) else pay)
+    return {
+        "mass_uncertainty": round(
+            float(gains.get("mass_uncertainty", max(spread(plant.get("mass_scale")), rel))), 12
+        ),
+        "inertia_uncertainty": round(
+            float(gains.get("inertia_uncertainty", max(spread(plant.get("inertia_scale")), rel))),
+            12,
+        ),
+        "payload": float(gains.get("payload", pay_mass)),
+    }
+
+
+def resolve_auto_gains(
+    cfg: Mapping[str, Any],
+    robot: Robot,
+    trajectory: Any,
+    duration: float,
+    q0: np.ndarray,
+    disturbances: Sequence[Mapping[str, Any]],
+) -> dict[str, Any]:
+    """Replace ``"auto"`` in ``[observer] L``, ``[controller] C``, ``[surface] beta`` by numbers.
+
+    The ``[gains]`` table tunes the derivation (``safety`` = 2, ``samples`` = 1000,
+    ``min_bound`` = 1 rad/s^3) and may state the uncertainty the design assumes
+    (``mass_uncertainty``, ``inertia_uncertainty``, ``payload`` [kg]); by default these are the
+    magnitudes of the ``[plant]`` perturbation (``max |mass_scale - 1|``, ``relative``, the
+    payload's mass). The disturbance bounds come from ``[[disturbances]]``.
+
+    Args:
+        cfg: the scenario configuration (not modified).
+        robot: the nominal model.
+        trajectory: the desired trajectory.
+        duration: run length [s].
+        q0: initial positions [rad] (their offset from the trajectory sets beta).
+        disturbances: the resolved ``[[disturbances]]`` tables.
+
+    Returns:
+        A copy of ``cfg`` with numbers in place of ``"auto"`` and ``[gains] derived`` filled.
+    """
+    out = copy.deepcopy(dict(cfg))
+    if not needs_auto(out):
+        return out
+    gcfg = dict(out.get("gains", {}))
+    if not isinstance(gcfg, dict):
+        raise ConfigError(f"[gains] must be a table, got {gcfg!r}")
+    unknown = sorted(set(gcfg) - GAINS_KEYS)
+    if unknown:
+        raise ConfigError(f"[gains] has unknown keys {unknown}; valid keys: {sorted(GAINS_KEYS)}")
+    gcfg.pop("derived", None)
+    mags = _uncertainty_from_plant(out.get("plant", {}), gcfg)
+    samples = int(gcfg.get("samples", 1000))
+    n = robot.dof
+    ts = np.linspace(0.0, float(duration), samples)
+    Q, V, A = trajectory.sample(ts)
+    tb, rb = disturbance_bounds(disturbances, n, np.abs(V).max(axis=0), np.abs(A).max(axis=0))
+    unc = Uncertainty(**mags, torque_bound=tb, torque_rate_bound=rb)
+    g = derive_gains(
+        robot,
+        trajectory,
+        duration,
+        unc,
+        safety=float(gcfg.get("safety", 2.0)),
+        samples=samples,
+        min_bound=float(gcfg.get("min_bound", 1.0)),
+    )
+    obs = dict(out.get("observer", {}))
+    ctrl = dict(out.get("controller", {}))
+    surf = dict(out.get("surface", {}))
+    if _is_auto(obs.get("L")):
+        obs["L"] = g.L
+    if _is_auto(ctrl.get("C")):
+        ctrl["C"] = [float(c) for c in g.C]
+    if _is_auto(surf.get("beta")):
+        from .surfaces import surface_from_config
+
+        kind = surf.get("type", "nonsingular-terminal")
+        if kind != "nonsingular-terminal":
+            raise ConfigError(
+                "[surface] beta = 'auto' is defined for the nonsingular-terminal surface, "
+                f"not {kind!r}"
+            )
+        p, q = int(surf.get("p", 5)), int(surf.get("q", 3))
+        surface_from_config({**surf, "beta": 1.0})  # validates p, q
+        e_ref = float(np.abs(q0 - Q[0]).max())
+        g.beta = surface_beta(trajectory, duration, p, q, e_ref, samples)
+        surf["beta"] = g.beta
+    out["observer"], out["controller"], out["surface"] = obs, ctrl, surf
+    gcfg.update(
+        {
+            "safety": g.safety,
+            "samples": g.samples,
+            "min_bound": float(gcfg.get("min_bound", 1.0)),
+            **mags,
+        }
+    )
+    g.extra = {
+        "torque_bound": [float(x) for x in tb],
+        "torque_rate_bound": [float(x) for x in rb],
+    }
+    gcfg["derived"] = g.to_config()
+    out["gains"] = gcfg
+    return out
