@@ -18,8 +18,13 @@ $(STAMP): pyproject.toml
 venv: $(STAMP)
 
 demo: $(STAMP)
-	$(VENV)/bin/supertwist check-model urdf/paper_2dof.urdf --against paper
-	$(VENV)/bin/supertwist check-model panda
+	$(VENV)/bin/supertwist check-model urdf/paper_2dof.urdf --against paper --samples 100
+	$(VENV)/bin/supertwist run paper --out $(OUT)
+	$(VENV)/bin/supertwist view $(OUT) --html $(OUT)/playback.html
+	@echo
+	@echo "figures:  $(abspath $(OUT))/figures/fig01..fig10*.png"
+	@echo "metrics:  $(abspath $(OUT))/metrics.json"
+	@echo "playback: file://$(abspath $(OUT))/playback.html  (or serve it: $(VENV)/bin/supertwist view $(OUT))"
 
 lint: $(STAMP)
 	$(VENV)/bin/ruff check src tests benchmarks examples

@@ -6,23 +6,25 @@ Each layer adds its parser here with one ``register`` call; see :mod:`supertwist
 from __future__ import annotations
 
 import argparse
-import sys
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
     from .run import print_summary, run_scenario
 
-    out = args.out or f"results/{args.scenario if '/' not in args.scenario else 'run'}"
+    from pathlib import Path
+
+    out = args.out or f"results/{Path(args.scenario).stem}"
     res = run_scenario(
         args.scenario, out, args.set, progress=not args.quiet, figures=not args.no_figures
     )
     print_summary(res)
     if args.view:
-        view = getattr(sys.modules[__name__], "_open_view", None)
-        if view is None:
-            print("supertwist: --view is not available in this build", file=sys.stderr)
-            return 1
-        return int(view(res.directory))
+        from .viz._cli import cmd_view
+
+        view_args = argparse.Namespace(
+            dir=str(res.directory), host="127.0.0.1", port=None, html=None, speed=1.0, fps=30.0
+        )
+        return cmd_view(view_args)
     return 0
 
 
