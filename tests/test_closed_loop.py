@@ -8,22 +8,12 @@ import numpy as np
 import pytest
 
 import supertwist as st
+from supertwist.analysis.figures import FIGURE_NAMES
 from supertwist.analysis.metrics import settling_time
 from supertwist.cli import main
 from supertwist.run import run_scenario
 
-FIGURES = [
-    "fig01_link1_position.png",
-    "fig02_link2_position.png",
-    "fig03_link1_velocity.png",
-    "fig04_link2_velocity.png",
-    "fig05_sliding_surface.png",
-    "fig06_position_tracking_error.png",
-    "fig07_velocity_tracking_error.png",
-    "fig08_control_input.png",
-    "fig09_position_estimation_error.png",
-    "fig10_velocity_estimation_error.png",
-]
+FIGURES = sorted(FIGURE_NAMES)  # the names themselves are pinned in tests/test_figures.py
 
 
 @pytest.fixture(scope="module")
