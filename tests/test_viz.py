@@ -474,3 +474,46 @@ def test_cli_view_serves_until_signal_then_cleans_up(paper_dir, sig):
     assert "stopping" in rest
     assert not Path(f"/proc/{server_pid}").exists() or _is_zombie_free(server_pid)
     assert port_is_free(port)
+
+
+@pytest.mark.parametrize("source", ["paper_2dof", "panda"])
+def test_live_server_sends_the_whole_scene_to_a_websocket_client(source):
+    """What a browser receives on connecting: every mesh of robot and ghost, then the rest."""
+    import asyncio
+
+    from tornado.websocket import websocket_connect
+
+    robot = load(source, 9.8)
+    result = make_result(robot, source, duration=2.0)
+
+    async def receive(url: str) -> list[dict]:
+        conn = await websocket_connect(url, max_message_size=2**30)
+        msgs = []
+        try:
+            while True:
+                raw = await asyncio.wait_for(conn.read_message(), 2.0)
+                if raw is None:
+                    break
+                msgs.append(umsgpack.unpackb(raw))
+        except asyncio.TimeoutError:
+            pass
+        finally:
+            conn.close()
+            try:
+                while await asyncio.wait_for(conn.read_message(), 5.0) is not None:
+                    pass
+            except asyncio.TimeoutError:
+                pass
+        return msgs
+
+    with viz.Player(robot, port=0, fps=10.0) as player:
+        url = player.play(result).replace("http://", "ws://").replace("/static/", "/")
+        msgs = asyncio.run(receive(url))
+    objects = {m["path"] for m in msgs if m["type"] == "set_object"}
+    names = {g.name for g in robot.visual_model.geometryObjects}
+    assert {f"/meshcat/supertwist/robot/visuals/{n}" for n in names} <= objects
+    moving = {g.name for g in robot.visual_model.geometryObjects if g.parentJoint != 0}
+    assert {f"/meshcat/supertwist/ghost/visuals/{n}" for n in moving} <= objects
+    assert sum(m["type"] == "set_animation" for m in msgs) == 1
+    props = [m for m in msgs if m["type"] == "set_property"]
+    assert {p["property"] for p in props} >= {"top_color", "bottom_color", "position"}
