@@ -36,14 +36,26 @@ so the worst case over that box is a sum of absolute values, per joint j and tim
     |d_j'(t)| <= the same with each column replaced by its time derivative, and the last term by
                  sum_k |d/dt M0^-1|_jk tau_max_k + |M0^-1|_jk taudot_max_k
 
-(time derivatives by central differences along the trajectory, which is smooth). The bounds are
-exact for the box on the trajectory; the transient before the arm reaches it, the centre-of-mass
-shifts of a ``relative`` perturbation and the discretisation are what the safety factor covers:
+(time derivatives by central differences along the trajectory, which is smooth).
+
+The control acts through the true plant: ``tau = M0 u + ...`` gives ``q'' = M^-1 M0 u + ...``,
+so the super-twisting term and the observer's compensation reach the arm scaled by the
+eigenvalues of ``M^-1 M0``. Each column's inertia change ``dM_c`` is positive semi-definite, so
+the heaviest plant of the box (every magnitude at its maximum) has the smallest of them, exactly:
 
 .. code-block:: text
 
-    C_j = max(safety * max_t |d_j'(t)|, min_bound)     (per joint)
-    L   = max(safety * max_j max_t |d_j'(t)|, min_bound)
+    b_min = 1 / (1 + max_t lambda_max(M0^-1 sum_c mag_c dM_c))
+
+and, as Levant's gain conditions under a control-gain uncertainty ``[b_min, b_max]`` ask, the
+bounds are divided by it. The bounds are exact for the box on the trajectory; the transient
+before the arm reaches it, the centre-of-mass shifts of a ``relative`` perturbation and the
+discretisation are what the safety factor covers:
+
+.. code-block:: text
+
+    C_j = max(safety * max_t |d_j'(t)| / b_min, min_bound)     (per joint)
+    L   = max(safety * max_j max_t |d_j'(t)| / b_min, min_bound) (one for all joints)
 
 The surface constant ``beta`` comes from the trajectory's speed scale: on the surface ``s = 0``
 the error obeys ``e' = -(beta |e|)^(q/p) sign(e)`` and reaches 0 from ``e_ref`` in
@@ -135,6 +147,9 @@ class DerivedGains:
         d_max: bound on |d| along the trajectory, per joint [rad/s^2].
         d_dot_max: bound on |d'| along the trajectory, per joint [rad/s^3].
         minv_norm_max: max over the samples of the spectral norm ||M0^-1|| [1/(kg m^2)].
+        input_gain_min: b_min, the smallest eigenvalue of M^-1 M0 over the samples and the
+            uncertainty box: the plant's response to a commanded acceleration is scaled by
+            M^-1 M0, so the STC and the observer see their gains shrink by up to this factor.
         safety: the safety factor used.
         samples: number of trajectory samples.
     """
@@ -144,6 +159,7 @@ class DerivedGains:
     d_max: np.ndarray
     d_dot_max: np.ndarray
     minv_norm_max: float
+    input_gain_min: float
     safety: float
     samples: int
     beta: float | None = None
@@ -157,6 +173,7 @@ class DerivedGains:
             "d_max": [float(x) for x in self.d_max],
             "d_dot_max": [float(x) for x in self.d_dot_max],
             "minv_norm_max": float(self.minv_norm_max),
+            "input_gain_min": float(self.input_gain_min),
         }
         if self.beta is not None:
             out["beta"] = float(self.beta)
@@ -186,7 +203,7 @@ def derive_gains(
     duration: float,
     uncertainty: Uncertainty,
     *,
-    safety: float = 2.0,
+    safety: float = 1.5,
     samples: int = 1000,
     min_bound: float = 1.0,
 ) -> DerivedGains:
@@ -247,14 +264,24 @@ def derive_gains(
     # D[k, c, j] = (M0^-1 Y_c)_j at sample k; Minv[k] = M0^-1 at sample k
     D = np.zeros((samples, len(columns), n))
     Minv = np.zeros((samples, n, n))
+    growth = np.zeros(samples)  # lambda_max(M0^-1 dM) of the heaviest plant in the box
     for k in range(samples):
         qp = robot._to_pin(Q[k])
         tau0 = pin.rnea(m0, d0, qp, V[k], A[k])
         mi = pin.computeMinverse(m0, d0, qp)
         mi = np.triu(mi) + np.triu(mi, 1).T
         Minv[k] = mi
-        for c, ((_, m), dc) in enumerate(zip(columns, datas, strict=True)):
+        M0 = pin.crba(m0, d0, qp)
+        M0 = np.triu(M0) + np.triu(M0, 1).T
+        dM = np.zeros((n, n))
+        for c, ((mag, m), dc) in enumerate(zip(columns, datas, strict=True)):
             D[k, c] = mi @ (pin.rnea(m, dc, qp, V[k], A[k]) - tau0)
+            Mc = pin.crba(m, dc, qp)
+            dM += mag * (np.triu(Mc) + np.triu(Mc, 1).T - M0)
+        if columns:
+            Lc = np.linalg.cholesky(M0)
+            X = np.linalg.solve(Lc, np.linalg.solve(Lc, dM).T)  # Lc^-1 dM Lc^-T
+            growth[k] = max(float(np.linalg.eigvalsh(0.5 * (X + X.T)).max()), 0.0)
     h = ts[1] - ts[0]
     dD = np.gradient(D, h, axis=0)
     dMinv = np.gradient(Minv, h, axis=0)
@@ -263,8 +290,9 @@ def derive_gains(
     dd_bound = np.einsum("c,kcj->kj", mags, np.abs(dD)) + np.abs(dMinv) @ tau_max + absM @ rate_max
     d_max = d_bound.max(axis=0)
     d_dot_max = dd_bound.max(axis=0)
-    C = np.maximum(safety * d_dot_max, min_bound)
-    L = float(max(safety * float(d_dot_max.max()), min_bound))
+    b_min = 1.0 / (1.0 + float(growth.max()))
+    C = np.maximum(safety * d_dot_max / b_min, min_bound)
+    L = float(max(safety * float(d_dot_max.max()) / b_min, min_bound))
     minv_norm = float(max(np.linalg.norm(Minv[k], 2) for k in range(0, samples, 10)))
     return DerivedGains(
         C=C,
@@ -272,6 +300,7 @@ def derive_gains(
         d_max=d_max,
         d_dot_max=d_dot_max,
         minv_norm_max=minv_norm,
+        input_gain_min=b_min,
         safety=float(safety),
         samples=samples,
     )
@@ -406,7 +435,7 @@ def resolve_auto_gains(
 ) -> dict[str, Any]:
     """Replace ``"auto"`` in ``[observer] L``, ``[controller] C``, ``[surface] beta`` by numbers.
 
-    The ``[gains]`` table tunes the derivation (``safety`` = 2, ``samples`` = 1000,
+    The ``[gains]`` table tunes the derivation (``safety`` = 1.5, ``samples`` = 1000,
     ``min_bound`` = 1 rad/s^3) and may state the uncertainty the design assumes
     (``mass_uncertainty``, ``inertia_uncertainty``, ``payload`` [kg]); by default these are the
     magnitudes of the ``[plant]`` perturbation (``max |mass_scale - 1|``, ``relative``, the
@@ -445,7 +474,7 @@ def resolve_auto_gains(
         trajectory,
         duration,
         unc,
-        safety=float(gcfg.get("safety", 2.0)),
+        safety=float(gcfg.get("safety", 1.5)),
         samples=samples,
         min_bound=float(gcfg.get("min_bound", 1.0)),
     )
