@@ -1,0 +1,92 @@
+"""The NTSTC inside your own loop: the paper's 2-DOF arm, stepped by a hand-written RK4.
+
+This is what a robot-stack developer does: own the plant (here a simulated one: our RK4 on
+``plant.forward_dynamics``, not supertwist's simulator), read the encoders once per control period,
+call ``controller.update`` and hold the returned torque until the next period. The script checks
+that this gives the same run as ``st.simulate`` on the same scenario (to 1e-9) and prints the rms
+tracking error.
+
+Run:  python examples/external_loop_paper.py [--duration SECONDS]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+
+import numpy as np
+
+import supertwist as st
+
+
+def rk4_step(plant: st.Robot, disturbance, t: float, q, v, tau, h: float):
+    """One RK4 step of ``M(q) q'' + C q' + G = tau + tau_d(t, q, v)`` over h [s], tau held."""
+
+    def acc(tk: float, qk: np.ndarray, vk: np.ndarray) -> np.ndarray:
+        return plant.forward_dynamics(qk, vk, tau + disturbance(tk, qk, vk))  # [rad/s^2]
+
+    a1 = acc(t, q, v)
+    q2, v2 = q + 0.5 * h * v, v + 0.5 * h * a1
+    a2 = acc(t + 0.5 * h, q2, v2)
+    q3, v3 = q + 0.5 * h * v2, v + 0.5 * h * a2
+    a3 = acc(t + 0.5 * h, q3, v3)
+    q4, v4 = q + h * v3, v + h * a3
+    a4 = acc(t + h, q4, v4)
+    q_new = q + (h / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
+    v_new = v + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+    return q_new, v_new
+
+
+def run_own_loop(sc: st.Scenario) -> dict[str, np.ndarray]:
+    """Drive ``sc.plant`` with a fresh controller of the scenario at its control period."""
+    ctrl = sc.make_controller()  # a new NTSTC + HOSM observer, same gains as sc.controller
+    dt = sc.control_period  # control period [s]
+    sub = sc.plant_substeps  # RK4 steps of the plant per control period
+    h = dt / sub  # plant step [s]
+    n_steps = int(round(sc.duration / dt))
+    q = np.array(sc.q0, dtype=float)  # true joint angles [rad]
+    v = np.array(sc.v0, dtype=float)  # true joint velocities [rad/s]
+    assert sc.sensor.ideal, "this example reads the encoders as y = q"
+    ctrl.reset(0.0, q.copy())  # t0 = 0 s, first measurement y0 = q0
+    log = {k: np.empty((n_steps + 1, sc.robot.dof)) for k in ("q", "q_des", "tau")}
+    for k in range(n_steps + 1):
+        t = k * dt  # time of this sample [s]
+        qd, vd, ad = sc.trajectory(t)  # [rad], [rad/s], [rad/s^2]
+        y = q.copy()  # encoder reading [rad]
+        tau = ctrl.update(t, y, qd, vd, ad)  # joint torques [N m], saturated at the URDF limits
+        log["q"][k], log["q_des"][k], log["tau"][k] = q, qd, tau
+        if k == n_steps:
+            break
+        for j in range(sub):  # the plant runs with tau held over the period
+            q, v = rk4_step(sc.plant, sc.disturbance, t + j * h, q, v, tau, h)
+    return log
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run both loops, compare them, print the rms error; 0 on success."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--duration", type=float, default=None, help="run length [s] (default 10)")
+    args = ap.parse_args(argv)
+    overrides = {} if args.duration is None else {"duration": args.duration}
+    sc = st.load_scenario("paper", overrides)
+
+    own = run_own_loop(sc)
+    ref = st.simulate(sc)
+
+    diff = max(
+        float(np.abs(own["q"] - ref.q).max()),
+        float(np.abs(own["tau"] - ref.tau).max()),
+    )
+    half = ref.t >= 0.5 * ref.t[-1]
+    rms = np.sqrt(np.mean((own["q"] - own["q_des"])[half] ** 2, axis=0))  # [rad]
+    print(f"paper, {ref.t[-1]:g} s at {sc.control_period:g} s: own loop vs st.simulate max diff")
+    print(f"  {diff:.3e} (q [rad] and tau [N m])")
+    print("rms tracking error over the second half [rad]: " + ", ".join(f"{x:.2e}" for x in rms))
+    if not diff <= 1e-9:
+        print("FAIL: the two loops differ", file=sys.stderr)
+        return 1
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
