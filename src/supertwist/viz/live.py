@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -24,8 +25,9 @@ class LiveView:
 
     :meth:`update` only copies the poses into a one-slot mailbox; a background thread sends the
     latest one to the server (one ``display`` of the robot and one of the ghost). When the loop
-    posts faster than the server takes them, intermediate poses are dropped, never queued, so
-    the view cannot fall behind and the loop is not slowed by the round trips.
+    posts faster than the server takes them (or faster than ``max_fps`` per wall-clock second),
+    intermediate poses are dropped, never queued, so the view cannot fall behind and the loop is
+    slowed as little as possible (see docs/viewer.md for the measured overhead).
 
     Example:
         >>> with LiveView(robot) as live:  # doctest: +SKIP
@@ -44,7 +46,9 @@ class LiveView:
         ghost: draw the ghost at q_des.
         timeout: seconds to wait for the server to start and for each update [s].
         background: send from a background thread (default); False sends inside
-            :meth:`update` (simpler to reason about, slower for the caller).
+            :meth:`update` (every pose is drawn, slower for the caller).
+        max_fps: in background mode, at most this many poses are sent per wall-clock second
+            [1/s] (a loop running faster than real time would otherwise spend its time drawing).
     """
 
     def __init__(
@@ -57,11 +61,15 @@ class LiveView:
         ghost: bool = True,
         timeout: float = 20.0,
         background: bool = True,
+        max_fps: float = 30.0,
     ) -> None:
         if not (math.isfinite(rate_hz) and rate_hz > 0):
             raise ViewerError(f"rate_hz must be a finite number > 0 [Hz], got {rate_hz}")
+        if not (math.isfinite(max_fps) and max_fps > 0):
+            raise ViewerError(f"max_fps must be a finite number > 0 [1/s], got {max_fps}")
         self.robot = robot
         self.rate_hz = float(rate_hz)
+        self.max_fps = float(max_fps)
         self.t: float | None = None
         self.frames = 0
         self.sent = 0
@@ -136,12 +144,17 @@ class LiveView:
             raise ViewerError(f"LiveView: the last pose was not sent within {timeout:g} s")
 
     def _sender(self) -> None:
+        next_send = 0.0
         while True:
+            pause = next_send - time.monotonic()
+            if pause > 0:
+                time.sleep(pause)
             with self._cond:
                 self._cond.wait_for(lambda: self._pending is not None or self._closing)
                 if self._pending is None:
                     return
                 q, q_des = self._pending
+            next_send = time.monotonic() + 1.0 / self.max_fps
             try:
                 self._scene.display(q, q_des)
             except BaseException as exc:  # reported to the caller by update()/flush()/close()
