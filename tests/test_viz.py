@@ -5,6 +5,7 @@ from __future__ import annotations
 import base64
 import os
 import re
+import shutil
 import signal
 import socket
 import subprocess
@@ -347,6 +348,7 @@ def test_server_that_cannot_start_names_its_log():
         server.start()
     assert exc.value.log_path is not None and exc.value.log_path.exists()
     assert not server.running
+    shutil.rmtree(exc.value.log_path.parent)  # kept for the user on failure; tidy up here
 
 
 def test_dead_server_raises_instead_of_hanging():
@@ -358,6 +360,9 @@ def test_dead_server_raises_instead_of_hanging():
         with pytest.raises(viz.ViewerError, match="did not answer"):
             vis["x"].set_transform(np.eye(4))
         assert time.monotonic() - t0 < 5.0
+        log_dir = server.log_path.parent
+    assert log_dir.exists()  # a server that died on its own keeps its log
+    shutil.rmtree(log_dir)
 
 
 def _scene_commands(server: viz.MeshcatServer) -> list[dict]:
