@@ -9,9 +9,9 @@ import argparse
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
-    from .run import print_summary, run_scenario
-
     from pathlib import Path
+
+    from .run import print_summary, run_scenario
 
     out = args.out or f"results/{Path(args.scenario).stem}"
     res = run_scenario(
