@@ -1,9 +1,17 @@
-"""The controller interface: measured positions in, torque out, at a fixed rate."""
+"""The controller interface: measured positions in, torque out, at a fixed rate.
+
+Also the optional compiled kernels of the hot path (the ``fast`` extra): :func:`kernel` pairs a
+plain NumPy function with its numba compilation; :func:`use_fast_path` switches between them
+(both give the same numbers; the plain one is the reference).
+"""
 
 from __future__ import annotations
 
+import math
+import os
 from abc import ABC, abstractmethod
-from typing import TYPE_CHECKING, Any
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -14,7 +22,105 @@ if TYPE_CHECKING:
     from ..observers.hosm import Observer
     from ..robot import Robot
 
-__all__ = ["Controller"]
+__all__ = ["Controller", "Kernel", "fast_path_available", "kernel", "use_fast_path"]
+
+try:  # the optional ``fast`` extra
+    import numba as _numba
+except ImportError:  # pragma: no cover - exercised where numba is not installed
+    _numba = None  # type: ignore[assignment]
+
+_FAST = _numba is not None and os.environ.get("SUPERTWIST_FAST", "1") != "0"
+
+
+class Kernel(NamedTuple):
+    """A hot-path function: ``plain`` (NumPy, the reference) and ``fast`` (numba, or plain)."""
+
+    plain: Callable[..., Any]
+    fast: Callable[..., Any]
+
+    def pick(self) -> Callable[..., Any]:
+        """The implementation in force (see :func:`use_fast_path`)."""
+        return self.fast if _FAST else self.plain
+
+
+def kernel(fn: Callable[..., Any] | None = None, *, fast: Callable[..., Any] | None = None) -> Any:
+    """Pair ``fn`` (NumPy) with its numba compilation (``fast``: another source to compile).
+
+    Kernels compile lazily on first use and cache to disk (``cache=True``).
+    """
+
+    def wrap(f: Callable[..., Any]) -> Kernel:
+        src = fast if fast is not None else f
+        comp = _numba.njit(cache=True, nogil=True)(src) if _numba is not None else f
+        return Kernel(f, comp)
+
+    return wrap(fn) if fn is not None else wrap
+
+
+def fast_path_available() -> bool:
+    """True when numba is installed (``pip install supertwist[fast]``)."""
+    return _numba is not None
+
+
+def use_fast_path(enabled: bool) -> bool:
+    """Use the compiled kernels in controllers and observers built from now on.
+
+    Args:
+        enabled: True for numba (when installed), False for the plain NumPy reference. The
+            environment variable ``SUPERTWIST_FAST=0`` sets the default to False.
+
+    Returns:
+        The previous setting.
+    """
+    global _FAST
+    old = _FAST
+    _FAST = bool(enabled) and _numba is not None
+    return old
+
+
+def _saturate_plain(
+    tau: np.ndarray, lo: np.ndarray, hi: np.ndarray, out: np.ndarray, sat: np.ndarray
+) -> bool:
+    np.minimum(np.maximum(tau, lo), hi, out=out)
+    np.not_equal(out, tau, out=sat)
+    s = sum(out.tolist())  # inf or nan iff some entry is (or, rarely, overflow: checked below)
+    return math.isfinite(s) or bool(np.isfinite(out).all())
+
+
+def _saturate_fast(
+    tau: np.ndarray, lo: np.ndarray, hi: np.ndarray, out: np.ndarray, sat: np.ndarray
+) -> bool:  # pragma: no cover - compiled
+    ok = True
+    for i in range(tau.shape[0]):
+        x = min(max(tau[i], lo[i]), hi[i]) if tau[i] == tau[i] else tau[i]
+        out[i] = x
+        sat[i] = x != tau[i]
+        if not math.isfinite(x):
+            ok = False
+    return ok
+
+
+#: ``out = clip(tau, lo, hi)``, ``sat = out != tau``; returns whether out is finite
+SATURATE = kernel(_saturate_plain, fast=_saturate_fast)
+
+
+def _finite4_plain(a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray) -> bool:
+    s = sum(a.tolist()) + sum(b.tolist()) + sum(c.tolist()) + sum(d.tolist())
+    return math.isfinite(s) or all(bool(np.isfinite(x).all()) for x in (a, b, c, d))
+
+
+def _finite4_fast(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, d: np.ndarray
+) -> bool:  # pragma: no cover - compiled
+    for x in (a, b, c, d):
+        for i in range(x.shape[0]):
+            if not math.isfinite(x[i]):
+                return False
+    return True
+
+
+#: True when the four vectors are finite
+FINITE4 = kernel(_finite4_plain, fast=_finite4_fast)
 
 
 class Controller(ABC):
@@ -24,6 +130,10 @@ class Controller(ABC):
     update may be at ``t0`` itself. A call that skips periods (a missed sample) advances the
     internal states over the whole gap, holding the last torque; a call that does not move time
     forward raises. One instance per control loop: instances are not thread-safe.
+
+    Oracle controllers (``uses_oracle = True``, e.g. ``ctc-pd-oracle``) are not position-only:
+    they need the plant's true velocity, given with :meth:`feed_oracle` before each update
+    (:func:`~supertwist.simulate` does this). For all others ``feed_oracle`` is never needed.
 
     Args:
         robot: nominal model M0, C0, G0.
@@ -35,6 +145,8 @@ class Controller(ABC):
 
     #: short name used by ``supertwist compare`` and in tables
     name: str = "controller"
+    #: True when the controller needs the plant's true velocity (see :meth:`feed_oracle`)
+    uses_oracle: bool = False
 
     def __init__(
         self,
@@ -56,15 +168,23 @@ class Controller(ABC):
         if np.any(np.isnan(lim)) or np.any(lim <= 0):
             raise ConfigError(f"effort_limits must be > 0 [N m] (inf for none), got {lim}")
         self.effort_limits = lim
+        self._hi = lim.copy() if self.saturate else np.full(self.n, np.inf)
+        self._lo = -self._hi
         self._model = robot.model
         self._data = robot.model.createData()
+        self._to_pin = robot._to_pin
+        self._shape = (self.n,)
         self._t_last: float | None = None
         self._t0 = 0.0
         self._k_last = 0
         self._tau = np.zeros(self.n)
         self._sat = np.zeros(self.n, dtype=bool)
         self._s = np.zeros(self.n)
+        self._y = np.zeros(self.n)
+        self._v_oracle: np.ndarray | None = None
         self._ready = False
+        self._saturate_k = SATURATE.pick()
+        self._finite4 = FINITE4.pick()
 
     # ------------------------------------------------------------------ interface
     def reset(self, t0: float, y0: Any, v0: Any = None) -> None:
@@ -82,6 +202,8 @@ class Controller(ABC):
         self._tau = np.zeros(self.n)
         self._sat = np.zeros(self.n, dtype=bool)
         self._s = np.zeros(self.n)
+        self._y[:] = y0
+        self._v_oracle = None
         self._ready = True
         if self.observer is not None:
             self.observer.reset(y0, None if v0 is None else self._check_vec(v0, "v0"))
@@ -101,36 +223,46 @@ class Controller(ABC):
             The joint torque (n,) [N m] to hold until the next period (saturated).
 
         Raises:
-            ConfigError: non-finite or wrongly shaped input, time not moving forward, or
-                update before reset.
+            ConfigError: non-finite or wrongly shaped input, time not moving forward, update
+                before reset, or (oracle controllers) no true velocity fed.
         """
         steps = self._steps(t)
-        y = self._check_vec(y, "measurement y")
-        qd = self._check_vec(qd, "qd")
-        vd = self._check_vec(vd, "vd")
-        ad = self._check_vec(ad, "ad")
-        if steps and self.observer is not None:
-            self.observer.update(y, self._tau, steps)
-        tau = self._compute(steps, y, qd, vd, ad)
-        if self.saturate:
-            out = np.clip(tau, -self.effort_limits, self.effort_limits)
-            self._sat = out != tau
-        else:
-            out = tau
-        if not np.all(np.isfinite(out)):
-            raise ConfigError(
-                f"controller produced a non-finite torque at t = {t}: {out}; check the gains "
-                "and the measurement"
-            )
-        self._tau = out
-        return out.copy()
+        y = np.asarray(y, dtype=float)
+        qd = np.asarray(qd, dtype=float)
+        vd = np.asarray(vd, dtype=float)
+        ad = np.asarray(ad, dtype=float)
+        sh = self._shape
+        if (
+            y.shape != sh
+            or qd.shape != sh
+            or vd.shape != sh
+            or ad.shape != sh
+            or not self._finite4(y, qd, vd, ad)
+        ):
+            for arr, what in ((y, "measurement y"), (qd, "qd"), (vd, "vd"), (ad, "ad")):
+                self._check_vec(arr, what)
+        return self._step(steps, y, qd, vd, ad).copy()
+
+    def feed_oracle(self, q: Any, v: Any) -> None:
+        """Give an oracle controller the plant's true state before the next update.
+
+        Only controllers with ``uses_oracle`` read it (a no-op check for the others).
+
+        Args:
+            q: true joint positions [rad] (unused by the built-in oracles).
+            v: true joint velocities [rad/s].
+        """
+        self._v_oracle = self._check_vec(v, "oracle velocity v").copy()
 
     @property
     def estimates(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q_hat, v_hat, d_hat) after the last update."""
+        """(q_hat, v_hat, d_hat) after the last update.
+
+        Without an observer: (last measurement, the oracle's velocity or 0, 0).
+        """
         if self.observer is None:
-            z = np.zeros(self.n)
-            return z, z.copy(), z.copy()
+            v = self._v_oracle if self._v_oracle is not None else np.zeros(self.n)
+            return self._y.copy(), v.copy(), np.zeros(self.n)
         return self.observer.estimates
 
     @property
@@ -159,17 +291,55 @@ class Controller(ABC):
         """Reset the controller's own integrators (after the observer); none by default."""
         return None
 
+    def _step(
+        self, steps: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
+    ) -> np.ndarray:
+        """One period on validated inputs; returns the internal torque buffer (do not keep it).
+
+        :meth:`update` validates and calls this; :func:`~supertwist.simulate` calls it directly
+        with inputs it knows to be well formed (same numbers).
+        """
+        if steps and self.observer is not None:
+            self.observer.update(y, self._tau, steps)
+        else:
+            self._y[:] = y
+        tau = self._compute(steps, y, qd, vd, ad)
+        return self._finish(tau)
+
+    def _finish(self, tau: np.ndarray) -> np.ndarray:
+        """Saturate ``tau`` into the torque buffer (anti-windup flags) and check it is finite."""
+        if not self._saturate_k(tau, self._lo, self._hi, self._tau, self._sat):
+            raise ConfigError(
+                f"controller produced a non-finite torque at t = {self._t_last}: {self._tau}; "
+                "check the gains and the measurement"
+            )
+        return self._tau
+
+    def _velocity(self) -> np.ndarray:
+        """The velocity the law uses: the oracle's (oracle controllers) or the observer's z1."""
+        if self.uses_oracle:
+            if self._v_oracle is None:
+                raise ConfigError(
+                    f"{self.name} is an oracle controller: call feed_oracle(q, v) with the "
+                    "plant's true state before each update (simulate does this)"
+                )
+            return self._v_oracle
+        if self.observer is None:
+            raise ConfigError(f"{self.name} has no observer and no oracle velocity")
+        return self.observer.z1
+
     def _rnea(self, q: np.ndarray, v: np.ndarray, a: np.ndarray) -> np.ndarray:
         """Nominal M0(q) a + C0(q, v) v + G0(q) in one RNEA call."""
-        return pin.rnea(self._model, self._data, self.robot._to_pin(q), v, a)
+        return pin.rnea(self._model, self._data, self._to_pin(q), v, a)
 
     # ------------------------------------------------------------------ helpers
     def _steps(self, t: float) -> int:
         if not self._ready:
             raise ConfigError("call reset(t0, y0) before the first update")
-        if not np.isfinite(t):
+        t = float(t)
+        if not math.isfinite(t):
             raise ConfigError(f"time t must be finite, got {t}")
-        k = round((float(t) - self._t0) / self.dt)
+        k = round((t - self._t0) / self.dt)
         if self._t_last is None:
             if k < 0:
                 raise ConfigError(f"first update at t = {t} is before reset time t0 = {self._t0}")
@@ -181,7 +351,7 @@ class Controller(ABC):
                     f"update at t = {t} does not move time forward (last update at "
                     f"t = {self._t_last}, period {self.dt} s); call update once per period"
                 )
-        self._t_last = float(t)
+        self._t_last = t
         self._k_last = k
         return steps
 

@@ -28,6 +28,7 @@ from typing import TYPE_CHECKING, Literal
 import numpy as np
 import pinocchio as pin
 
+from ..control.base import kernel
 from ..errors import ConfigError
 
 if TYPE_CHECKING:
@@ -96,13 +97,19 @@ class Observer(ABC):
         self.n = robot.dof
         self._model = robot.model
         self._data = robot.model.createData()
+        self._to_pin = robot._to_pin
         self.z0 = np.zeros(self.n)
         self.z1 = np.zeros(self.n)
         self.z2 = np.zeros(self.n)
         self._y = np.zeros(self.n)
+        self._step_k = _SOSMD_STEP.pick()
 
     def reset(self, y0: np.ndarray, v0: np.ndarray | None = None) -> None:
-        """Start from z0 = y0, z1 = v0 (default 0), z2 = 0."""
+        """Start from z0 = y0, z1 = v0 (default 0), z2 = 0.
+
+        The estimates ``z0, z1, z2`` are then updated in place by :meth:`update` (read
+        :attr:`estimates` for copies).
+        """
         self.z0 = np.array(y0, dtype=float)
         self.z1 = np.zeros(self.n) if v0 is None else np.array(v0, dtype=float)
         self.z2 = np.zeros(self.n)
@@ -121,9 +128,36 @@ class Observer(ABC):
         """Estimate of the lumped disturbance d [rad/s^2]."""
         return self.z2.copy()
 
+    def _disturbance_view(self) -> np.ndarray:
+        """d_hat, possibly without a copy (valid until the next update; controllers read it)."""
+        return self.disturbance()
+
     def _f0(self, y: np.ndarray, v: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Nominal forward dynamics M0^-1(y) (tau - C0(y, v) v - G0(y)) (one ABA)."""
-        return pin.aba(self._model, self._data, self.robot._to_pin(y), v, tau)
+        return pin.aba(self._model, self._data, self._to_pin(y), v, tau)
+
+
+def _sosmd_step(
+    z0: np.ndarray,
+    z1: np.ndarray,
+    z2: np.ndarray,
+    y: np.ndarray,
+    f0: np.ndarray,
+    a1: float,
+    a2: float,
+    a3: float,
+    h: float,
+) -> None:
+    """One explicit Euler step of the 2nd-order differentiator, in place (f0 = 0: Levant's)."""
+    eps = y - z0
+    sg = np.sign(eps)
+    c = np.cbrt(np.abs(eps))
+    z0 += h * (z1 + a1 * c * c * sg)
+    z1 += h * (z2 + a2 * c * sg + f0)
+    z2 += h * (a3 * sg)
+
+
+_SOSMD_STEP = kernel(_sosmd_step)
 
 
 class HOSMObserver(Observer):
@@ -152,17 +186,17 @@ class HOSMObserver(Observer):
 
     def update(self, y: np.ndarray, tau: np.ndarray, steps: int = 1) -> None:
         """Euler step(s) from the previous measurement and the held torque; then store y."""
-        h = self.dt
+        h, a1, a2, a3 = self.dt, self.a1, self.a2, self.a3
         y_prev = self._y
+        yp = self._to_pin(y_prev)
+        z0, z1, z2 = self.z0, self.z1, self.z2
+        step, model, data, aba = self._step_k, self._model, self._data, pin.aba
         for _ in range(steps):
-            eps = y_prev - self.z0
-            sg = np.sign(eps)
-            c = np.cbrt(np.abs(eps))
-            f0 = self._f0(y_prev, self.z1, tau)
-            self.z0 = self.z0 + h * (self.z1 + self.a1 * c * c * sg)
-            self.z1 = self.z1 + h * (self.z2 + self.a2 * c * sg + f0)
-            self.z2 = self.z2 + h * (self.a3 * sg)
-        self._y = np.array(y, dtype=float)
+            step(z0, z1, z2, y_prev, aba(model, data, yp, z1, tau), a1, a2, a3, h)
+        y_prev[:] = y
+
+    def _disturbance_view(self) -> np.ndarray:
+        return self.z2
 
 
 class LevantDifferentiator(Observer):
@@ -193,21 +227,37 @@ class LevantDifferentiator(Observer):
         self.gains = gains
         self.a1, self.a2, self.a3 = hosm_gains(L, gains, lambdas)
         self._tau = np.zeros(self.n)
+        self._zero = np.zeros(self.n)
+        self._d: np.ndarray | None = None
+
+    def reset(self, y0: np.ndarray, v0: np.ndarray | None = None) -> None:  # noqa: D102
+        super().reset(y0, v0)
+        self._tau = np.zeros(self.n)
+        self._d = None
 
     def update(self, y: np.ndarray, tau: np.ndarray, steps: int = 1) -> None:
         """Euler step(s) from the previous measurement; then store y."""
-        h = self.dt
-        y_prev = self._y
+        h, a1, a2, a3 = self.dt, self.a1, self.a2, self.a3
+        y_prev, z0, z1, z2, zero, step = (
+            self._y,
+            self.z0,
+            self.z1,
+            self.z2,
+            self._zero,
+            self._step_k,
+        )
         for _ in range(steps):
-            eps = y_prev - self.z0
-            sg = np.sign(eps)
-            c = np.cbrt(np.abs(eps))
-            self.z0 = self.z0 + h * (self.z1 + self.a1 * c * c * sg)
-            self.z1 = self.z1 + h * (self.z2 + self.a2 * c * sg)
-            self.z2 = self.z2 + h * (self.a3 * sg)
-        self._y = np.array(y, dtype=float)
-        self._tau = np.array(tau, dtype=float)
+            step(z0, z1, z2, y_prev, zero, a1, a2, a3, h)
+        y_prev[:] = y
+        self._tau[:] = tau
+        self._d = None
 
     def disturbance(self) -> np.ndarray:
-        """z2 - f0(y, z1, tau): measured acceleration minus the nominal model's."""
-        return self.z2 - self._f0(self._y, self.z1, self._tau)
+        """z2 - f0(y, z1, tau): measured acceleration minus the nominal model's (one ABA)."""
+        return self._disturbance_view().copy()
+
+    def _disturbance_view(self) -> np.ndarray:
+        """z2 - f0(y, z1, tau): measured acceleration minus the nominal model's (one ABA)."""
+        if self._d is None:
+            self._d = self.z2 - self._f0(self._y, self.z1, self._tau)
+        return self._d

@@ -1,4 +1,12 @@
-"""The closed loop: fixed-step RK4 plant, torque held over each control period."""
+"""The closed loop: fixed-step RK4 plant, torque held over each control period.
+
+The loop is written for speed (see docs/benchmarks.md): the trajectory is sampled in blocks
+(:meth:`Trajectory.sample`), a disturbance that depends on time only (sums of sinusoids and
+constants) is sampled in blocks too, a :class:`~supertwist.Controller` is stepped through its
+unchecked ``_step`` (the inputs are known to be well formed; ``update`` validates the same
+values for a user's own loop and gives the same numbers), and the RK4 stage arithmetic runs in
+small kernels (compiled by numba with the ``fast`` extra, NumPy otherwise).
+"""
 
 from __future__ import annotations
 
@@ -8,7 +16,9 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from ..errors import SimulationError
+from ..control.base import Controller, kernel
+from ..errors import ConfigError, SimulationError
+from .disturbances import ConstantTorque, SinusoidTorque, SumDisturbance
 from .result import SimResult
 
 if TYPE_CHECKING:
@@ -19,6 +29,9 @@ __all__ = ["simulate"]
 #: the state counts as runaway beyond these magnitudes [rad], [rad/s]
 Q_MAX = 1e4
 V_MAX = 1e5
+
+#: trajectory and disturbance samples are computed this many periods at a time
+_BLOCK = 4096
 
 
 class _Plant:
@@ -34,6 +47,7 @@ class _Plant:
         return pin.aba(self.model, self.data, self.robot._to_pin(q), v, tau + self.dist(t, q, v))
 
     def rk4(self, t: float, q: np.ndarray, v: np.ndarray, tau: np.ndarray, h: float):
+        """One classical RK4 step (the reference form of what :func:`simulate` computes)."""
         a1 = self.acc(t, q, v, tau)
         q2, v2 = q + 0.5 * h * v, v + 0.5 * h * a1
         a2 = self.acc(t + 0.5 * h, q2, v2, tau)
@@ -44,6 +58,48 @@ class _Plant:
         q_new = q + (h / 6.0) * (v + 2.0 * v2 + 2.0 * v3 + v4)
         v_new = v + (h / 6.0) * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
         return q_new, v_new
+
+
+# rows of the RK4 work matrix W (n columns): state, stage points, accelerations, disturbances
+_Q, _V, _Q2, _V2, _Q3, _V3, _Q4, _V4, _A1, _A2, _A3, _A4, _D1, _D2, _D4, _TAU, _TAUS = range(17)
+
+
+def _stage(W: np.ndarray, a: np.ndarray, i: int, c: float) -> None:
+    """RK4 stage ``i`` (1, 2, 3) after the acceleration ``a`` of the previous stage, in place.
+
+    Stores a as A_i, then the next stage point ``q_(i+1) = q + c dq_i``, ``v_(i+1) = v + c a``
+    (``dq_1 = v``, ``dq_2 = v2``, ``dq_3 = v3``) and its torque ``tau + d``.
+    """
+    W[_A1 + i - 1] = a
+    dq = W[_V] if i == 1 else W[_V2] if i == 2 else W[_V3]
+    W[_Q2 + 2 * (i - 1)] = W[_Q] + c * dq
+    W[_V2 + 2 * (i - 1)] = W[_V] + c * a
+    W[_TAUS] = W[_TAU] + (W[_D4] if i == 3 else W[_D2])
+
+
+def _final(W: np.ndarray, a: np.ndarray, c: float, q_max: float, v_max: float) -> bool:
+    """The RK4 update of (q, v) in place; returns whether the new state is finite and bounded."""
+    W[_A4] = a
+    W[_Q] = W[_Q] + c * (W[_V] + 2.0 * W[_V2] + 2.0 * W[_V3] + W[_V4])
+    W[_V] = W[_V] + c * (W[_A1] + 2.0 * W[_A2] + 2.0 * W[_A3] + W[_A4])
+    q, v = W[_Q], W[_V]
+    return bool(
+        np.isfinite(q).all()
+        and np.isfinite(v).all()
+        and np.abs(q).max() < q_max
+        and np.abs(v).max() < v_max
+    )
+
+
+_STAGE = kernel(_stage)
+_FINAL = kernel(_final)
+
+
+def _time_only(dist: Any) -> bool:
+    """True for the built-in disturbances that do not read (q, v): sampled ahead in blocks."""
+    return type(dist) is SumDisturbance and all(
+        type(t) in (SinusoidTorque, ConstantTorque) for t in dist.terms
+    )
 
 
 def simulate(
@@ -58,7 +114,9 @@ def simulate(
     Each control period ``dt``: the sensor measures the plant's q, the controller returns a torque
     from the measurement and the trajectory, and the plant integrates ``plant_substeps`` RK4 steps
     with that torque held, plus the disturbance ``tau_d(t, q, v)``. Signals are recorded at every
-    control period (times ``k dt``, k = 0..N).
+    control period (times ``k dt``, k = 0..N). An oracle controller (``uses_oracle``, e.g.
+    ``ctc-pd-oracle``) is given the plant's true state before each update
+    (``controller.feed_oracle(q, v)``).
 
     Args:
         scenario: what to run (see :func:`supertwist.load_scenario`).
@@ -85,6 +143,7 @@ def simulate(
     sensor = sc.sensor
     sensor.reset()
     traj = sc.trajectory
+    dist = plant.dist
 
     rows = n_steps + 1
     rec = {
@@ -104,6 +163,11 @@ def simulate(
             "tau_dist",
         )
     }
+    r_q, r_v, r_qd, r_vd, r_ad = rec["q"], rec["v"], rec["q_des"], rec["v_des"], rec["a_des"]
+    r_y, r_qh, r_vh, r_dh, r_s, r_tau = (
+        rec["q_meas"], rec["q_hat"], rec["v_hat"], rec["d_hat"], rec["s"], rec["tau"],
+    )  # fmt: skip
+    r_td = rec["tau_dist"]
     t_arr = dt * np.arange(rows)
     q = np.array(sc.q0, dtype=float)
     v = np.array(sc.v0, dtype=float)
@@ -112,46 +176,101 @@ def simulate(
     every = max(1, int(round(1.0 / (float(live.rate_hz) * dt)))) if live is not None else 0
     bar = _progress(n_steps, progress, sc.name)
     obs = ctrl.observer
+    own = isinstance(ctrl, Controller)
+    oracle = bool(getattr(ctrl, "uses_oracle", False))
+    ideal = sensor.ideal
+    time_only = _time_only(dist)
+    # plant: model, data, angle -> pin map; stage buffers
+    pm, pdata, to_pin = plant.model, plant.data, plant.robot._to_pin
+    plain_q = not plant.robot._has_cont
+    aba = pin.aba
+    stage, final = _STAGE.pick(), _FINAL.pick()
+    W = np.zeros((17, n))
+    qw, vw, q2, v2, q3, v3, q4, v4 = (W[i] for i in range(_Q, _V4 + 1))
+    d1w, d124, tau_w, tau_s = W[_D1], W[_D1 : _D4 + 1], W[_TAU], W[_TAUS]
+    t_list = t_arr.tolist()
+    hh, h6 = 0.5 * h, h / 6.0
+    # per block: trajectory rows and the disturbance at t + m h / 2, m = 0 .. 2 sub
+    offs = hh * np.arange(2 * sub + 1)
+    blk_start = -1
+    Qd = Vd = Ad = np.empty((0, n))
+    Dist: Any = None
     wall0 = time.perf_counter()
     k = done = 0
     try:
         for k in range(rows):
-            t = t_arr[k]
-            qd, vd, ad = traj(t)
+            t = t_list[k]
+            b = k - blk_start
+            if blk_start < 0 or b >= Qd.shape[0]:
+                blk_start, b = k, 0
+                tb = t_arr[k : k + _BLOCK]
+                Qd, Vd, Ad = traj.sample(tb)
+                if not (np.isfinite(Qd).all() and np.isfinite(Vd).all() and np.isfinite(Ad).all()):
+                    raise ConfigError(
+                        f"the trajectory is not finite in t = [{tb[0]:g}, {tb[-1]:g}] s; "
+                        "check its parameters"
+                    )
+                r_qd[k : k + tb.size] = Qd
+                r_vd[k : k + tb.size] = Vd
+                r_ad[k : k + tb.size] = Ad
+                if time_only:
+                    tt = (tb[:, None] + offs[None, :]).reshape(-1, 1)
+                    Dist = np.asarray(dist(tt, q, v)).reshape(tb.size, offs.size, n)  # type: ignore[arg-type]
+                    r_td[k : k + tb.size] = Dist[:, 0]
+            qd, vd, ad = Qd[b], Vd[b], Ad[b]
             if k:
-                y = sensor(q)
-            tau = ctrl.update(t, y, qd, vd, ad)
-            rec["q"][k] = q
-            rec["v"][k] = v
-            rec["q_des"][k] = qd
-            rec["v_des"][k] = vd
-            rec["a_des"][k] = ad
-            rec["q_meas"][k] = y
-            if obs is not None:
-                rec["q_hat"][k] = obs.z0
-                rec["v_hat"][k] = obs.z1
-                rec["d_hat"][k] = obs.disturbance()
+                y = q if ideal else sensor(q)
+            if oracle:
+                ctrl.feed_oracle(q, v)
+            if own:
+                tau = ctrl._step(ctrl._steps(t), y, qd, vd, ad)
             else:
-                rec["q_hat"][k] = y
-                rec["v_hat"][k] = v
-                rec["d_hat"][k] = 0.0
-            rec["s"][k] = ctrl._s
-            rec["tau"][k] = tau
-            rec["tau_dist"][k] = plant.dist(t, q, v)
+                tau = np.asarray(ctrl.update(t, y, qd, vd, ad), dtype=float)
+            r_q[k] = q
+            r_v[k] = v
+            r_y[k] = y
+            if obs is not None:
+                r_qh[k] = obs.z0
+                r_vh[k] = obs.z1
+                r_dh[k] = obs._disturbance_view() if own else obs.disturbance()
+            else:
+                r_qh[k] = y
+                r_vh[k] = v
+                r_dh[k] = 0.0
+            r_s[k] = ctrl._s
+            r_tau[k] = tau
+            if not time_only:
+                r_td[k] = dist(t, q, v)
             done = k + 1
             if every and k % every == 0:
-                live.update(t, q, qd)
+                live.update(t, q.copy(), qd.copy())
             if k == n_steps:
                 break
-            qn, vn = q, v
+            tau_w[:] = tau
+            qw[:] = q
+            vw[:] = v
             for j in range(sub):
-                qn, vn = plant.rk4(t + j * h, qn, vn, tau, h)
-            if not (
-                np.isfinite(qn).all()
-                and np.isfinite(vn).all()
-                and np.abs(qn).max() < Q_MAX
-                and np.abs(vn).max() < V_MAX
-            ):
+                tj = t + j * h
+                if time_only:
+                    d124[:] = Dist[b, 2 * j : 2 * j + 3]
+                else:
+                    d1w[:] = dist(tj, qw, vw)
+                np.add(tau_w, d1w, out=tau_s)
+                a1 = aba(pm, pdata, qw if plain_q else to_pin(qw), vw, tau_s)
+                stage(W, a1, 1, hh)
+                if not time_only:
+                    np.add(tau_w, dist(tj + hh, q2, v2), out=tau_s)
+                a2 = aba(pm, pdata, q2 if plain_q else to_pin(q2), v2, tau_s)
+                stage(W, a2, 2, hh)
+                if not time_only:
+                    np.add(tau_w, dist(tj + hh, q3, v3), out=tau_s)
+                a3 = aba(pm, pdata, q3 if plain_q else to_pin(q3), v3, tau_s)
+                stage(W, a3, 3, h)
+                if not time_only:
+                    np.add(tau_w, dist(tj + h, q4, v4), out=tau_s)
+                a4 = aba(pm, pdata, q4 if plain_q else to_pin(q4), v4, tau_s)
+                ok = final(W, a4, h6, Q_MAX, V_MAX)
+            if not ok:
                 raise SimulationError(
                     f"the closed loop diverged at t = {t + dt:.6g} s (state non-finite or beyond "
                     f"|q| < {Q_MAX:g}, |v| < {V_MAX:g}); last good state at t = {t:.6g} s: "
@@ -160,7 +279,7 @@ def simulate(
                     time=t + dt,
                     last_state=(q.copy(), v.copy()),
                 )
-            q, v = qn, vn
+            q, v = qw.copy(), vw.copy()
             if bar is not None and k % 1000 == 999:
                 bar.update(1000)
     except SimulationError as exc:
