@@ -285,15 +285,16 @@ def build_scenario(cfg: dict[str, Any], label: str = "<scenario>") -> Scenario:
         v0 = vd0
     else:
         v0 = np.asarray(v0_raw, dtype=float)
-    try:
-        q0 = q0 + np.broadcast_to(np.asarray(init.get("q0_offset", 0.0), dtype=float), (n,))
-    except ValueError:
-        raise ConfigError(
-            f"initial.q0_offset must be a number or {n} values, got {init['q0_offset']!r}"
-        ) from None
     for what, x in (("initial.q0", q0), ("initial.v0", v0)):
         if x.shape != (n,) or not np.all(np.isfinite(x)):
             raise ConfigError(f"{what} must be {n} finite values for {robot.name}, got {x}")
+    if "q0_offset" in init:
+        off = np.asarray(init["q0_offset"], dtype=float)
+        if off.shape not in ((), (n,)) or not np.all(np.isfinite(off)):
+            raise ConfigError(
+                f"initial.q0_offset must be a number or {n} finite values [rad], got {off}"
+            )
+        q0 = q0 + off
     dist_cfg = cfg.get("disturbances", [])
     if isinstance(dist_cfg, dict):
         dist_cfg = [dist_cfg]
