@@ -39,7 +39,7 @@ format: $(STAMP)
 	$(VENV)/bin/ruff check --fix src tests benchmarks examples
 
 bench: $(STAMP)
-	@echo "benchmarks: not yet written"
+	$(PY) benchmarks/run_benchmarks.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .ruff_cache .mypy_cache

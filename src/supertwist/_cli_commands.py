@@ -61,4 +61,39 @@ def register(sub: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
     s.add_argument("--speed", type=float, default=1.0, help="playback speed (1 = recorded time)")
     s.add_argument("--fps", type=float, default=30.0, help="animation frame rate (default 30)")
     s.set_defaults(func=_cmd_view)
+    s = sub.add_parser("compare", help="run several controllers on one scenario; table + figures")
+    s.add_argument("scenario", help="built-in name (paper, ...) or a .toml file")
+    s.add_argument(
+        "--controllers",
+        help="comma-separated names (default: all built-in; see supertwist.control.registry)",
+    )
+    s.add_argument("--out", help="output directory (default results/compare-<scenario>)")
+    s.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    s.add_argument(
+        "--set",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a scenario key, e.g. --set duration=2 or controller.smc-sign.K=2",
+    )
+    s.add_argument("--no-figures", action="store_true", help="skip the overlay figures")
+    s.set_defaults(func=_cmd_compare)
     # (more subcommands below as the layers land)
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from .compare import compare
+
+    names = args.controllers.split(",") if args.controllers else None
+    comp = compare(
+        args.scenario,
+        names,
+        args.out,
+        jobs=args.jobs,
+        overrides=args.set,
+        figures=not args.no_figures,
+    )
+    assert comp.directory is not None
+    print((comp.directory / "comparison.md").read_text())
+    print(f"wrote {', '.join(str(p) for p in comp.files)}")
+    return 1 if any(r.status == "error" for r in comp.rows) else 0  # diverged is a result

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING, Any
 from ..errors import ConfigError
 from ..observers.hosm import HOSMObserver, LevantDifferentiator, Observer
 from .ntstc import NTSTController
-from .registry import register_controller
+from .registry import CONTROLLERS, register_controller
 from .super_twisting import stc_gains
 from .surfaces import surface_from_config
 
@@ -44,6 +44,8 @@ def build_observer(robot: Robot, dt: float, cfg: dict[str, Any]) -> Observer:
 @register_controller("ntstc", "non-singular terminal super-twisting + HOSM observer (the paper)")
 def _ntstc(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTController:
     ctrl = dict(config.get("controller", {}))
+    # [controller.<name>] sub-tables hold the other controllers' gains (supertwist compare)
+    ctrl = {k: v for k, v in ctrl.items() if not (isinstance(v, dict) and k in CONTROLLERS)}
     _check_keys(ctrl, _NTSTC_KEYS, "controller")
     k1, k2 = ctrl.get("k1"), ctrl.get("k2")
     C = ctrl.get("C", 5.0)

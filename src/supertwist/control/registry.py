@@ -42,4 +42,4 @@ def make_controller(name: str, robot: Robot, dt: float, config: dict[str, Any]) 
 
 
 def _load_builtin() -> None:
-    from . import factories  # noqa: F401  (registers the built-in controllers)
+    from . import baselines, factories  # noqa: F401  (register the built-in controllers)

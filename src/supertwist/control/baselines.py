@@ -1,0 +1,337 @@
+"""Baseline controllers to compare the NTSTC with, on the same :class:`Controller` interface.
+
+Each is registered as a named controller (``supertwist compare``); its gains default to
+:data:`BASELINE_DEFAULTS`, tuned once on the paper scenario (docs/baselines.md,
+benchmarks/tune_baselines.py), and are overridden per controller from the scenario's
+``[controller.<name>]`` sub-table (or the ``[controller]`` table itself when the scenario's
+``controller_type`` is that baseline), e.g. ``--set controller.smc-sign.K=2``. Every baseline
+with an observer uses the scenario's ``[observer]`` (the same velocity source as the NTSTC).
+
+Every law is written in the acceleration channel of the nominal computed torque,
+
+.. code-block:: text
+
+    tau = M0(y) u + C0(y, v) v + G0(y)        (one nominal RNEA call; v = v_hat or the oracle's)
+
+with ``e = y - qd`` and ``ev = v - qd'``; only ``u`` differs between them:
+
+* :class:`ComputedTorquePD`: ``u = qd'' - kd ev - kp e`` (computed torque / inverse dynamics
+  control; Spong, Hutchinson & Vidyasagar, *Robot Modeling and Control*, 2006, sec. 9.3). With
+  the HOSM observer's ``v_hat`` (``ctc-pd-hosm``) or with the plant's true velocity
+  (``ctc-pd-oracle``: an *oracle*, not position-only, an upper bound on what an observer buys).
+* :class:`SlidingModeController`: ``u = qd'' - drift(e, ev) - K switch(s)``, the first-order
+  sliding-mode law on a surface ``s(e, ev)``: with the linear surface ``s = e + ev / lam``,
+  ``switch = sign`` (classical SMC; Utkin 1977, Slotine & Li 1991 ch. 7) or
+  ``switch = sat(s / phi)`` (boundary layer; Slotine & Sastry 1983); with the non-singular
+  terminal surface ``s = e + (1/beta) sig(ev)^(p/q)`` and ``sign`` (NTSM; Feng, Yu & Man 2002,
+  eq. 9, with ``drift = beta (q/p) sig(ev)^(2 - p/q)``).
+
+The super-twisting baselines reuse :class:`~supertwist.control.ntstc.NTSTController` (see
+:mod:`supertwist.control.factories`): ``stc-linear`` on the linear surface and ``ntstc-levant``
+fed by the model-free :class:`~supertwist.observers.hosm.LevantDifferentiator`.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Literal, cast
+
+import numpy as np
+
+from ..errors import ConfigError
+from .base import Controller
+from .factories import _NTSTC_KEYS, _ntstc, build_observer
+from .ntstc import NTSTController
+from .registry import register_controller
+from .surfaces import LinearSurface, NonsingularTerminalSurface, Surface
+
+if TYPE_CHECKING:
+    from ..observers.hosm import Observer
+    from ..robot import Robot
+
+__all__ = ["BASELINE_DEFAULTS", "ComputedTorquePD", "SlidingModeController"]
+
+
+def _gain(x: Any, n: int, name: str, unit: str, allow_zero: bool = False) -> np.ndarray:
+    arr = np.asarray(x, dtype=float)
+    try:
+        arr = np.broadcast_to(arr, (n,)).copy()
+    except ValueError:
+        raise ConfigError(f"gain {name} must be a number or {n} values, got {x!r}") from None
+    bad = arr < 0 if allow_zero else arr <= 0
+    if not np.all(np.isfinite(arr)) or np.any(bad):
+        raise ConfigError(
+            f"gain {name} must be finite and {'>=' if allow_zero else '>'} 0 [{unit}]"
+        )
+    return arr
+
+
+class ComputedTorquePD(Controller):
+    """Computed-torque PD control (inverse dynamics control).
+
+    .. code-block:: text
+
+        u   = qd'' - kd (v - qd') - kp (y - qd) [- d_hat]
+        tau = M0(y) u + C0(y, v) v + G0(y)
+
+    (Spong, Hutchinson & Vidyasagar 2006, sec. 9.3). The error dynamics are
+    ``e'' + kd e' + kp e = delta``: no robustness beyond the PD's stiffness; the sliding-mode laws
+    exist to reject ``delta``. ``v`` is the observer's ``v_hat``, or, with ``oracle=True``, the
+    plant's true velocity given before each update through :meth:`feed_oracle` (which
+    :func:`~supertwist.simulate` does): an **oracle** controller, not position-only.
+
+    Args:
+        robot: nominal model.
+        dt: control period [s].
+        observer: velocity source (None with ``oracle=True``).
+        kp: stiffness [1/s^2], scalar or per joint.
+        kd: damping [1/s], scalar or per joint.
+        oracle: use the true velocity fed through :meth:`feed_oracle` instead of an observer.
+        compensation: subtract the observer's disturbance estimate d_hat from u (default off:
+            the classical law).
+        saturate: clip tau at ``effort_limits``.
+        effort_limits: |tau| bounds [N m]; default the URDF's.
+    """
+
+    name = "ctc-pd"
+
+    def __init__(
+        self,
+        robot: Robot,
+        dt: float,
+        observer: Observer | None = None,
+        kp: Any = 100.0,
+        kd: Any = 20.0,
+        oracle: bool = False,
+        compensation: bool = False,
+        saturate: bool = True,
+        effort_limits: Any = None,
+    ) -> None:
+        super().__init__(robot, dt, observer, saturate, effort_limits)
+        self.uses_oracle = bool(oracle)
+        if self.uses_oracle == (observer is not None):
+            raise ConfigError(
+                "ComputedTorquePD needs exactly one velocity source: an observer, or oracle=True"
+            )
+        if compensation and observer is None:
+            raise ConfigError("compensation needs an observer (its d_hat)")
+        self.kp = _gain(kp, self.n, "kp", "1/s^2")
+        self.kd = _gain(kd, self.n, "kd", "1/s")
+        self.compensation = bool(compensation)
+        self.name = "ctc-pd-oracle" if self.uses_oracle else "ctc-pd-hosm"
+
+    def _compute(
+        self, steps: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
+    ) -> np.ndarray:
+        v = self._velocity()
+        e = y - qd
+        u = ad - self.kd * (v - vd) - self.kp * e
+        if self.compensation:
+            assert self.observer is not None
+            u -= self.observer.disturbance()
+        self._s = e
+        return self._rnea(y, v, u)
+
+
+class SlidingModeController(Controller):
+    """First-order sliding-mode control on computed torque, sign or boundary-layer switching.
+
+    .. code-block:: text
+
+        s   = s(e, ev)            (linear: e + ev / lam; NTSM: e + sig(ev)^(p/q) / beta)
+        u   = qd'' - drift(e, ev) - K switch(s) [- d_hat]
+        switch(s) = sign(s)  or  sat(s / phi) = clip(s / phi, -1, 1)
+        tau = M0(y) u + C0(y, v_hat) v_hat + G0(y)
+
+    so that ``s' = (ds/dev) (-K switch(s) + delta)``: ``s`` reaches 0 in finite time when
+    ``K > |delta|`` (with ``sign``), or a band ``|s| <= phi`` (with ``sat``). Linear surface +
+    sign: Utkin 1977, Slotine & Li 1991 sec. 7.1; + sat: Slotine & Sastry 1983; non-singular
+    terminal surface + sign: Feng, Yu & Man 2002, eq. 9.
+
+    Args:
+        robot: nominal model.
+        dt: control period [s].
+        observer: the HOSM observer giving v_hat (and d_hat).
+        surface: sliding surface (default linear, lam = 5 1/s).
+        K: switching gain [rad/s^2], > |delta|, scalar or per joint.
+        switching: ``"sign"`` or ``"sat"``.
+        phi: boundary-layer width [rad] of ``"sat"``.
+        compensation: subtract d_hat from u (default off: the classical law).
+        saturate: clip tau at ``effort_limits``.
+        effort_limits: |tau| bounds [N m]; default the URDF's.
+    """
+
+    name = "smc"
+
+    def __init__(
+        self,
+        robot: Robot,
+        dt: float,
+        observer: Observer,
+        surface: Surface | None = None,
+        K: Any = 1.0,
+        switching: Literal["sign", "sat"] = "sign",
+        phi: float = 0.01,
+        compensation: bool = False,
+        saturate: bool = True,
+        effort_limits: Any = None,
+    ) -> None:
+        super().__init__(robot, dt, observer, saturate, effort_limits)
+        if observer is None:
+            raise ConfigError("SlidingModeController needs an observer (HOSMObserver(robot, dt))")
+        if switching not in ("sign", "sat"):
+            raise ConfigError(f"switching must be 'sign' or 'sat', got {switching!r}")
+        self.surface = surface if surface is not None else LinearSurface()
+        self.K = _gain(K, self.n, "K", "rad/s^2")
+        self.switching = switching
+        self.phi = float(phi)
+        if not (np.isfinite(self.phi) and self.phi > 0):
+            raise ConfigError(f"boundary layer phi must be finite and > 0 [rad], got {phi}")
+        self.compensation = bool(compensation)
+
+    def _compute(
+        self, steps: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
+    ) -> np.ndarray:
+        obs = self.observer
+        assert obs is not None
+        v_hat = obs.z1
+        e = y - qd
+        ev = v_hat - vd
+        s = self.surface.value(e, ev)
+        if self.switching == "sign":
+            sw = np.sign(s)
+        else:
+            sw = np.clip(s / self.phi, -1.0, 1.0)
+        u = ad - self.surface.drift(e, ev) - self.K * sw
+        if self.compensation:
+            u -= obs.disturbance()
+        self._s = s
+        return self._rnea(y, v_hat, u)
+
+
+#: Tuned defaults of the baselines (docs/baselines.md: grid, criterion, results).
+BASELINE_DEFAULTS: dict[str, dict[str, Any]] = {
+    "ctc-pd-hosm": {"kp": 400.0, "kd": 40.0, "compensation": False},
+    "ctc-pd-oracle": {"kp": 400.0, "kd": 40.0},
+    "smc-sign": {"lam": 5.0, "K": 0.5, "compensation": False},
+    "smc-sat": {"lam": 10.0, "K": 5.0, "phi": 0.001, "compensation": False},
+    "stc-linear": {"lam": 5.0, "C": 5.0, "compensation": True},
+    "ntsm-sign": {"beta": 2.5, "p": 5, "q": 3, "K": 1.0, "compensation": False},
+    "ntstc-levant": {"L": 100.0, "compensation": False},
+}
+
+_SHARED = {"saturate", "effort_limits"}
+
+
+def _params(config: dict[str, Any], name: str) -> dict[str, Any]:
+    """Defaults <- ``[controller.<name>]`` (<- ``[controller]`` when it is the scenario's own)."""
+    ctrl = dict(config.get("controller", {}))
+    own = ctrl.get(name, {})
+    if not isinstance(own, dict):
+        raise ConfigError(f"[controller.{name}] must be a table of gains, got {own!r}")
+    if config.get("controller_type") == name:
+        own = {**{k: v for k, v in ctrl.items() if not isinstance(v, dict)}, **own}
+    defaults = BASELINE_DEFAULTS[name]
+    valid = set(defaults) | _SHARED
+    unknown = sorted(set(own) - valid)
+    if unknown:
+        raise ConfigError(
+            f"[controller.{name}] has unknown keys {unknown}; valid keys: {sorted(valid)}"
+        )
+    out = {**defaults, **own}
+    for k in _SHARED:
+        if k not in out and k in ctrl:
+            out[k] = ctrl[k]
+    out.setdefault("saturate", True)
+    out.setdefault("effort_limits", None)
+    return out
+
+
+def _observer(robot: Robot, dt: float, config: dict[str, Any]) -> Observer:
+    return build_observer(robot, dt, dict(config.get("observer", {})))
+
+
+@register_controller("ctc-pd-hosm", "computed-torque PD, velocity from the HOSM observer")
+def _ctc_pd_hosm(robot: Robot, dt: float, config: dict[str, Any]) -> ComputedTorquePD:
+    p = _params(config, "ctc-pd-hosm")
+    return ComputedTorquePD(
+        robot, dt, _observer(robot, dt, config), kp=p["kp"], kd=p["kd"],
+        compensation=bool(p["compensation"]), saturate=bool(p["saturate"]),
+        effort_limits=p["effort_limits"],
+    )  # fmt: skip
+
+
+@register_controller(
+    "ctc-pd-oracle", "computed-torque PD with the plant's TRUE velocity (oracle, not position-only)"
+)
+def _ctc_pd_oracle(robot: Robot, dt: float, config: dict[str, Any]) -> ComputedTorquePD:
+    p = _params(config, "ctc-pd-oracle")
+    return ComputedTorquePD(
+        robot, dt, None, kp=p["kp"], kd=p["kd"], oracle=True, saturate=bool(p["saturate"]),
+        effort_limits=p["effort_limits"],
+    )  # fmt: skip
+
+
+def _smc(robot: Robot, dt: float, config: dict[str, Any], name: str) -> SlidingModeController:
+    p = _params(config, name)
+    if name == "ntsm-sign":
+        surface: Surface = NonsingularTerminalSurface(beta=p["beta"], p=p["p"], q=p["q"])
+    else:
+        surface = LinearSurface(lam=p["lam"])
+    ctrl = SlidingModeController(
+        robot, dt, _observer(robot, dt, config), surface=surface, K=p["K"],
+        switching="sat" if name == "smc-sat" else "sign", phi=p.get("phi", 0.01),
+        compensation=bool(p["compensation"]), saturate=bool(p["saturate"]),
+        effort_limits=p["effort_limits"],
+    )  # fmt: skip
+    ctrl.name = name
+    return ctrl
+
+
+@register_controller("smc-sign", "first-order SMC, linear surface, sign switching")
+def _smc_sign(robot: Robot, dt: float, config: dict[str, Any]) -> SlidingModeController:
+    return _smc(robot, dt, config, "smc-sign")
+
+
+@register_controller("smc-sat", "first-order SMC, linear surface, boundary layer (saturation)")
+def _smc_sat(robot: Robot, dt: float, config: dict[str, Any]) -> SlidingModeController:
+    return _smc(robot, dt, config, "smc-sat")
+
+
+@register_controller("ntsm-sign", "non-singular terminal SMC with sign switching (Feng 2002)")
+def _ntsm_sign(robot: Robot, dt: float, config: dict[str, Any]) -> SlidingModeController:
+    return _smc(robot, dt, config, "ntsm-sign")
+
+
+@register_controller("stc-linear", "super-twisting on a linear surface + HOSM observer")
+def _stc_linear(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTController:
+    """``s = e + ev / lam``, the NTSTC's super-twisting law and compensation otherwise."""
+    p = _params(config, "stc-linear")
+    ctrl = NTSTController(
+        robot, dt, _observer(robot, dt, config), surface=LinearSurface(lam=p["lam"]),
+        C=p["C"], compensation=bool(p["compensation"]), saturate=bool(p["saturate"]),
+        effort_limits=p["effort_limits"],
+    )  # fmt: skip
+    ctrl.name = "stc-linear"
+    return ctrl
+
+
+@register_controller(
+    "ntstc-levant", "the NTSTC fed by the model-free Levant differentiator (no model injection)"
+)
+def _ntstc_levant(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTController:
+    """The scenario's NTSTC (surface, C, compensation) with the observer swapped for Levant's."""
+    p = _params(config, "ntstc-levant")
+    obs = {**dict(config.get("observer", {})), "type": "levant", "L": p["L"]}
+    top = dict(config.get("controller", {}))
+    if config.get("controller_type", "ntstc") != "ntstc":
+        top = {}
+    ctrl_tab = {k: v for k, v in top.items() if k in _NTSTC_KEYS and not isinstance(v, dict)}
+    ctrl_tab["saturate"] = p["saturate"]
+    ctrl_tab["compensation"] = p["compensation"]
+    if p["effort_limits"] is not None:
+        ctrl_tab["effort_limits"] = p["effort_limits"]
+    ctrl = cast(
+        NTSTController, _ntstc(robot, dt, {**config, "observer": obs, "controller": ctrl_tab})
+    )
+    ctrl.name = "ntstc-levant"
+    return ctrl
