@@ -203,6 +203,20 @@ def test_missed_sample_advances_over_the_gap(paper_robot):
     np.testing.assert_allclose(a.estimates[1], b.observer.z1)
 
 
+def test_rejected_sample_does_not_move_the_clock(paper_robot):
+    """A NaN sample raises; skipping it must equal never having passed it."""
+    dt = 1e-3
+    a = st.NTSTController(paper_robot, dt, st.HOSMObserver(paper_robot, dt))
+    b = st.NTSTController(paper_robot, dt, st.HOSMObserver(paper_robot, dt))
+    y0, z = np.array([0.1, 0.2]), np.zeros(2)
+    for c in (a, b):
+        c.reset(0.0, y0)
+        c.update(0.0, y0, z, z, z)
+    with pytest.raises(st.ConfigError, match="not finite"):
+        a.update(dt, [np.nan, 0.2], z, z, z)
+    np.testing.assert_array_equal(a.update(2 * dt, y0, z, z, z), b.update(2 * dt, y0, z, z, z))
+
+
 def test_saturation_clips_and_holds_w(paper_robot):
     dt = 1e-3
     ctrl = st.NTSTController(paper_robot, dt, st.HOSMObserver(paper_robot, dt),

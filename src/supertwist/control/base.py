@@ -226,7 +226,6 @@ class Controller(ABC):
             ConfigError: non-finite or wrongly shaped input, time not moving forward, update
                 before reset, or (oracle controllers) no true velocity fed.
         """
-        steps = self._steps(t)
         y = np.asarray(y, dtype=float)
         qd = np.asarray(qd, dtype=float)
         vd = np.asarray(vd, dtype=float)
@@ -241,6 +240,7 @@ class Controller(ABC):
         ):
             for arr, what in ((y, "measurement y"), (qd, "qd"), (vd, "vd"), (ad, "ad")):
                 self._check_vec(arr, what)
+        steps = self._steps(t)  # after validation: a rejected sample does not move the clock
         return self._step(steps, y, qd, vd, ad).copy()
 
     def feed_oracle(self, q: Any, v: Any) -> None:
