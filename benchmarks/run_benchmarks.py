@@ -174,13 +174,14 @@ def scaling(blocks: int, per_block: int) -> list[dict[str, Any]]:
     ):
         sc = scaling_scenario(src, label)
         lat = latency(sc, blocks, per_block)
-        st.simulate(sc)
-        try:
-            r = st.simulate(sc)
-            sps = r.meta["steps"] / r.meta["wall_time_s"]
-        except st.SimulationError as exc:  # speed only: a divergence still gives a rate
-            res = exc.result  # type: ignore[attr-defined]
-            sps = res.meta["steps"] / res.meta["wall_time_s"]
+        rates = []
+        for _ in range(2):  # the first run warms up (kernel cache)
+            try:
+                r = st.simulate(sc)
+            except st.SimulationError as exc:  # speed only: a divergence still gives a rate
+                r = exc.result  # type: ignore[attr-defined]
+            rates.append(max(r.meta["steps"], 1) / r.meta["wall_time_s"])
+        sps = rates[-1]
         rows.append(
             {
                 "robot": label,

@@ -139,3 +139,23 @@ def test_nan_measurement_still_raises_a_clear_error(sc):
         ctrl.update(sc.control_period, [np.nan, 0.7], qd, vd, ad)
     with pytest.raises(st.ConfigError, match=r"qd must have shape \(2,\)"):
         ctrl.update(2 * sc.control_period, sc.q0, [0.0], vd, ad)
+
+
+@pytest.mark.parametrize(
+    "dist",
+    [
+        "disturbances=[]",
+        'disturbances=[{type = "constant", value = [0.3, -0.2]}]',
+        'disturbances=[{type = "friction", viscous = 0.5, coulomb = 0.1}]',
+    ],
+)
+def test_blocked_disturbance_samples_equal_per_stage_calls(dist):
+    """Time-only disturbances are sampled in blocks; the result equals calling tau_d per stage."""
+    sc = st.load_scenario("paper", ["duration=0.05", dist])
+    r = st.simulate(sc)
+    plant = st.sim.simulate.__globals__["_Plant"](sc)
+    q, v = sc.q0.copy(), sc.v0.copy()
+    for k in range(len(r.t) - 1):
+        np.testing.assert_allclose(r.tau_dist[k], sc.disturbance(r.t[k], q, v), atol=1e-15)
+        q, v = plant.rk4(r.t[k], q, v, r.tau[k], sc.control_period)
+        np.testing.assert_allclose(r.q[k + 1], q, rtol=0, atol=1e-13)

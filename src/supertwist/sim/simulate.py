@@ -215,7 +215,10 @@ def simulate(
                 r_ad[k : k + tb.size] = Ad
                 if time_only:
                     tt = (tb[:, None] + offs[None, :]).reshape(-1, 1)
-                    Dist = np.asarray(dist(tt, q, v)).reshape(tb.size, offs.size, n)  # type: ignore[arg-type]
+                    dd = np.asarray(dist(tt, q, v), dtype=float)  # type: ignore[arg-type]
+                    # (an empty or constant-only sum is (n,): broadcast over the times)
+                    dd = np.broadcast_to(dd, (tt.shape[0], n))
+                    Dist = dd.reshape(tb.size, offs.size, n)
                     r_td[k : k + tb.size] = Dist[:, 0]
             qd, vd, ad = Qd[b], Vd[b], Ad[b]
             if k:
