@@ -215,9 +215,9 @@ def simulate(
                 r_ad[k : k + tb.size] = Ad
                 if time_only:
                     tt = (tb[:, None] + offs[None, :]).reshape(-1, 1)
-                    dd = np.asarray(dist(tt, q, v), dtype=float)  # type: ignore[arg-type]
+                    dd: Any = dist(tt, q, v)  # type: ignore[arg-type]
                     # (an empty or constant-only sum is (n,): broadcast over the times)
-                    dd = np.broadcast_to(dd, (tt.shape[0], n))
+                    dd = np.broadcast_to(np.asarray(dd, dtype=np.float64), (tt.shape[0], n))
                     Dist = dd.reshape(tb.size, offs.size, n)
                     r_td[k : k + tb.size] = Dist[:, 0]
             qd, vd, ad = Qd[b], Vd[b], Ad[b]
