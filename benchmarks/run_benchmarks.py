@@ -296,20 +296,47 @@ def report(m: dict[str, Any], runs: dict[str, dict[str, Any]], wall: float) -> s
                 f"| {label} | {r['robot']} | {r['dof']} | {r['update_us']:.2f} | "
                 f"{r['pin_pair_us']:.2f} | {r['ratio']:.2f} | {r['sim_step_us']:.1f} |"
             )
-    lp = main["latency_paper"]
+    lp, lk = main["latency_paper"], main["latency_panda"]
+    thr = main["throughput"]
+
+    def met(ok: bool) -> str:
+        return "met" if ok else "NOT met"
+
     L += [
+        "",
+        "## What changed between the rows",
+        "",
+        "- *before* -> *plain NumPy*: observer, surface, super-twisting and saturation written",
+        "  as in-place kernels on preallocated buffers (the estimates, w, s, u, tau no longer",
+        "  reallocated per step); the HOSM observer step and the NTSTC law fused into one kernel",
+        "  (one ABA + one kernel + one RNEA per update); input validation at `update` reduced to",
+        "  shape checks and one finiteness check of all four vectors (the clear ConfigError for",
+        "  a NaN measurement is kept); `simulate` calls the unchecked `_step`, samples the",
+        "  trajectory (`Trajectory.sample`) and time-only disturbances in blocks of 4096 periods",
+        "  and runs RK4 on one work matrix. In NumPy the fused kernels are ~40 small array",
+        "  operations of ~0.5 us each, so `update` gains little; `simulate` gains 1.6-2x.",
+        "- *plain NumPy* -> *fast*: the same kernel sources compiled by numba (`cache=True`).",
         "",
         "## Reading",
         "",
-        f"- Latency: the panda meets the goal; the paper's 2-DOF arm is at {lp['ratio']:.1f}x: its",
-        f"  rnea + aba cost only {lp['pin_pair_us']:.1f} us, and a Python method call with input",
-        "  validation, two compiled-kernel dispatches (~0.5 us each) and two Pinocchio calls has",
-        "  a fixed floor of a few us whatever the arm; the ratio falls with the number of joints",
-        "  (table c).",
-        f"- Throughput: {main['throughput']['ratio']:.1f}x the hand-written loop. The floor is the",
-        "  6 Pinocchio calls per step (4 ABA for RK4, 1 ABA + 1 RNEA for observer and controller)",
-        "  plus per-call Python overhead; the hand-written loop spends most of its time in",
-        "  `np.linalg.solve`, `crba`/`computeCoriolisMatrix` and per-joint NumPy-scalar math.",
+        f"- (a) latency, fast path: panda {lk['ratio']:.2f}x (goal <= 3 {met(lk['ratio'] <= 3)} "
+        "in this run; between 2.6 and 3.2 over our runs on this shared 2-core machine), paper",
+        f"  arm {lp['ratio']:.2f}x (goal {met(lp['ratio'] <= 3)}). The 2-DOF arm's rnea + aba cost",
+        f"  only {lp['pin_pair_us']:.1f} us, while one `update` has a fixed floor of ~5 us:",
+        "  the Python call and clock, the shape and finiteness checks, two numba dispatches",
+        "  (~0.6 us each, mostly argument unboxing) and two Pinocchio calls with their",
+        "  boost-python overhead. The ratio falls with the number of joints (table c: 1.7x at",
+        "  24 joints), since the fixed cost stays and Pinocchio's grows.",
+        f"- (b) throughput, fast path: {thr['ratio']:.1f}x the hand-written loop (goal >= 10",
+        f"  {met(thr['ratio'] >= 10)}). A closed-loop step makes 6 Pinocchio calls (4 ABA for RK4,",
+        "  1 ABA + 1 RNEA for observer and controller), ~5 us on the 2-DOF arm before any",
+        "  arithmetic, plus 6 kernel dispatches and the recording of 8 signals; the hand-written",
+        "  loop takes ~100 us a step (5 `np.linalg.solve`, 10 `crba`/`computeCoriolisMatrix`",
+        "  calls and per-joint NumPy-scalar math). 10x would need ~10 us a step, i.e. the whole",
+        "  step compiled, which needs the dynamics inside the compiled code (Pinocchio's C++ or",
+        "  codegen, not its Python bindings): not done.",
+        "- (c) chain-24 diverges at t = 0.114 s with these generic gains (C = 5, L = 10), in",
+        "  every code version alike: its simulate rate is that of the 1143 steps done.",
         "",
     ]
     return "\n".join(L)
