@@ -7,11 +7,13 @@ Pinocchio dynamics of any serial-arm URDF.
 
 from .analysis.metrics import Metrics, compute_metrics
 from .control import (
+    ComputedTorquePD,
     Controller,
     FastNonsingularTerminalSurface,
     LinearSurface,
     NonsingularTerminalSurface,
     NTSTController,
+    SlidingModeController,
     SuperTwisting,
 )
 from .errors import (
@@ -33,6 +35,7 @@ from .sim import Quintic, Sensor, SimResult, Sinusoid, Spline, simulate
 __version__ = "0.1.0"
 
 __all__ = [
+    "ComputedTorquePD",
     "ConfigError",
     "Controller",
     "FastNonsingularTerminalSurface",
@@ -52,6 +55,7 @@ __all__ = [
     "SimResult",
     "SimulationError",
     "Sinusoid",
+    "SlidingModeController",
     "Spline",
     "SuperTwisting",
     "SupertwistError",

@@ -1,6 +1,7 @@
 """Controllers: sliding surfaces, the super-twisting law, the NTSTC."""
 
 from .base import Controller
+from .baselines import ComputedTorquePD, SlidingModeController
 from .ntstc import NTSTController
 from .super_twisting import SuperTwisting, stc_gains
 from .surfaces import (
@@ -12,11 +13,13 @@ from .surfaces import (
 )
 
 __all__ = [
+    "ComputedTorquePD",
     "Controller",
     "FastNonsingularTerminalSurface",
     "LinearSurface",
     "NTSTController",
     "NonsingularTerminalSurface",
+    "SlidingModeController",
     "SuperTwisting",
     "Surface",
     "stc_gains",
