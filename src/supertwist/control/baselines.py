@@ -212,7 +212,7 @@ class SlidingModeController(Controller):
 BASELINE_DEFAULTS: dict[str, dict[str, Any]] = {
     "ctc-pd-hosm": {"kp": 400.0, "kd": 40.0, "compensation": False},
     "ctc-pd-oracle": {"kp": 400.0, "kd": 40.0},
-    "smc-sign": {"lam": 5.0, "K": 0.5, "compensation": False},
+    "smc-sign": {"lam": 5.0, "K": 1.0, "compensation": False},
     "smc-sat": {"lam": 10.0, "K": 5.0, "phi": 0.001, "compensation": False},
     "stc-linear": {"lam": 5.0, "C": 5.0, "compensation": True},
     "ntsm-sign": {"beta": 2.5, "p": 5, "q": 3, "K": 1.0, "compensation": False},
