@@ -86,3 +86,18 @@ def test_divergence_is_a_row_not_a_crash(tmp_path):
     assert bad.status == "diverged" and bad.diverged_at is not None and bad.diverged_at <= 0.2
     assert comp.rows[0].status == "ok"
     assert "**diverged** at t =" in (tmp_path / "comparison.md").read_text()
+
+
+def test_compare_paper_default_set_is_all_finite(tmp_path):
+    """`supertwist compare paper`: at least 6 controllers, every cell finite."""
+    comp = compare("paper", out=tmp_path, figures=False, stream=io.StringIO())
+    assert len(comp.rows) >= 6
+    for row in comp.rows:
+        assert row.status == "ok", (row.controller, row.message)
+        for key, values in row.metrics.items():
+            assert all(v is not None and math.isfinite(v) for v in values), (row.controller, key)
+    with (tmp_path / "comparison.csv").open() as fh:
+        table = list(csv.DictReader(fh))
+    metric_cols = [c for c in table[0] if c.split("_j")[0] in PER_JOINT]
+    assert metric_cols
+    assert all(math.isfinite(float(r[c])) for r in table for c in metric_cols)
