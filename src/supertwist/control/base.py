@@ -231,17 +231,9 @@ class Controller(ABC):
         vd = np.asarray(vd, dtype=float)
         ad = np.asarray(ad, dtype=float)
         sh = self._shape
-        if (
-            y.shape != sh
-            or qd.shape != sh
-            or vd.shape != sh
-            or ad.shape != sh
-            or not self._finite4(y, qd, vd, ad)
-        ):
-            for arr, what in ((y, "measurement y"), (qd, "qd"), (vd, "vd"), (ad, "ad")):
-                self._check_vec(arr, what)
-        steps = self._steps(t)  # after validation: a rejected sample does not move the clock
-        return self._step(steps, y, qd, vd, ad).copy()
+        if y.shape != sh or qd.shape != sh or vd.shape != sh or ad.shape != sh:
+            self._reject(y, qd, vd, ad)
+        return self._update(t, y, qd, vd, ad).copy()
 
     def feed_oracle(self, q: Any, v: Any) -> None:
         """Give an oracle controller the plant's true state before the next update.
@@ -279,6 +271,20 @@ class Controller(ABC):
     def saturated(self) -> np.ndarray:
         """Per joint: True where the last torque hit the effort limit."""
         return self._sat.copy()
+
+    def _update(
+        self, t: float, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`update` after the shape checks: finiteness, clock, one period (torque buffer)."""
+        if not self._finite4(y, qd, vd, ad):
+            self._reject(y, qd, vd, ad)
+        steps = self._steps(t)  # after validation: a rejected sample does not move the clock
+        return self._step(steps, y, qd, vd, ad)
+
+    def _reject(self, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray) -> None:
+        """Raise the ConfigError naming the first malformed input (when one is)."""
+        for arr, what in ((y, "measurement y"), (qd, "qd"), (vd, "vd"), (ad, "ad")):
+            self._check_vec(arr, what)
 
     # ------------------------------------------------------------------ for subclasses
     @abstractmethod

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -83,9 +84,12 @@ class NTSTController(Controller):
         self.stc = SuperTwisting(self.n, k1, k2)
         self.compensation = bool(compensation)
         self._law = _LAW.pick()
-        self._fused = _FUSED.pick()
+        self._packed = _PACKED.pick()
         self._u = np.zeros(self.n)
         self._surf_key: tuple[Surface, int, tuple[float, float, float, float]] | None = None
+        #: the fused kernel's constants (see _ntstc_hosm_packed), for the surface in _P_surf
+        self._P = np.zeros(11)
+        self._P_surf: Surface | None = None
         from ..observers.hosm import HOSMObserver  # here: hosm imports control.base
 
         self._hosm_type = HOSMObserver
@@ -93,6 +97,7 @@ class NTSTController(Controller):
 
     def _reset_states(self, y0: np.ndarray) -> None:
         self.stc.reset()
+        self._P_surf = None  # rebuild the fused constants (gains may have been changed)
 
     def _surface_consts(self) -> tuple[int, tuple[float, float, float, float]]:
         key = self._surf_key
@@ -100,6 +105,61 @@ class NTSTController(Controller):
             key = (self.surface, *_surface_code(self.surface))
             self._surf_key = key
         return key[1], key[2]
+
+    def _fused_params(self) -> np.ndarray | None:
+        """The fused kernel's constant vector, or None when the fused path does not apply."""
+        if self._P_surf is not self.surface:
+            kind, c = self._surface_consts()
+            obs = self.observer
+            if kind < 0 or type(obs) is not self._hosm_type:
+                return None
+            self._P[:] = (
+                obs.a1, obs.a2, obs.a3, obs.dt, kind, *c,  # type: ignore[union-attr]
+                float(self.compensation), self.dt,
+            )  # fmt: skip
+            self._P_surf = self.surface
+        return self._P
+
+    def _update(
+        self, t: float, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
+    ) -> np.ndarray:
+        """:meth:`Controller.update` after the shape checks; one period on the fused path.
+
+        The fused kernel checks the four inputs are finite before it changes any state, and the
+        clock moves only after it accepted them; anything unusual (the first update, a missed
+        sample, a bad time) takes the generic route, which raises the same errors.
+        """
+        P = self._fused_params() if self._ready and self._t_last is not None else None
+        if P is None:
+            return super()._update(t, y, qd, vd, ad)
+        try:
+            tf = float(t)
+        except (TypeError, ValueError):
+            return super()._update(t, y, qd, vd, ad)
+        if not math.isfinite(tf):
+            return super()._update(t, y, qd, vd, ad)
+        k = round((tf - self._t0) / self.dt)
+        if k - self._k_last != 1:
+            return super()._update(t, y, qd, vd, ad)
+        obs = self.observer
+        Z = obs._Z  # type: ignore[union-attr]
+        tau = self._tau
+        if self._plain_q:
+            f0 = pin.aba(self._model, obs._data, Z[3], Z[1], tau)  # type: ignore[union-attr]
+        else:
+            f0 = obs._f0(Z[3], Z[1], tau)  # type: ignore[union-attr]
+        stc = self.stc
+        if not self._packed(
+            Z, P, y, qd, vd, ad, f0, stc.k1, stc.k2, stc.w, self._sat, self._s, self._u
+        ):
+            self._reject(y, qd, vd, ad)
+        self._t_last = tf
+        self._k_last = k
+        if self._plain_q:
+            tau = pin.rnea(self._model, self._data, y, Z[1], self._u)
+        else:
+            tau = self._rnea(y, Z[1], self._u)
+        return self._finish(tau)
 
     def _step(
         self, steps: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
@@ -109,25 +169,24 @@ class NTSTController(Controller):
         The fused path computes exactly what :meth:`Controller._step` does through
         ``observer.update`` and :meth:`_compute` (one ABA, one kernel, one RNEA).
         """
-        obs = self.observer
-        kind, c = self._surface_consts()
-        if steps != 1 or kind < 0 or type(obs) is not self._hosm_type:
+        P = self._fused_params() if steps == 1 else None
+        if P is None:
             return super()._step(steps, y, qd, vd, ad)
-        z1, y_prev = obs.z1, obs._y  # type: ignore[union-attr]
-        model, stc = self._model, self.stc
+        obs = self.observer
+        Z = obs._Z  # type: ignore[union-attr]
         if self._plain_q:
-            f0 = pin.aba(model, obs._data, y_prev, z1, self._tau)  # type: ignore[union-attr]
+            f0 = pin.aba(self._model, obs._data, Z[3], Z[1], self._tau)  # type: ignore[union-attr]
         else:
-            f0 = obs._f0(y_prev, z1, self._tau)  # type: ignore[union-attr]
-        self._fused(
-            obs.z0, z1, obs.z2, y_prev, f0, obs.a1, obs.a2, obs.a3, obs.dt, y,  # type: ignore[union-attr]
-            kind, c[0], c[1], c[2], c[3], qd, vd, ad, self.compensation,
-            stc.k1, stc.k2, stc.w, self._sat, self.dt, self._s, self._u,
-        )  # fmt: skip
+            f0 = obs._f0(Z[3], Z[1], self._tau)  # type: ignore[union-attr]
+        stc = self.stc
+        if not self._packed(
+            Z, P, y, qd, vd, ad, f0, stc.k1, stc.k2, stc.w, self._sat, self._s, self._u
+        ):  # a non-finite input (state untouched): the generic path, as before
+            return super()._step(steps, y, qd, vd, ad)
         if self._plain_q:
-            tau = pin.rnea(model, self._data, y, z1, self._u)
+            tau = pin.rnea(self._model, self._data, y, Z[1], self._u)
         else:
-            tau = self._rnea(y, z1, self._u)
+            tau = self._rnea(y, Z[1], self._u)
         return self._finish(tau)
 
     def _compute(
@@ -295,3 +354,103 @@ def _ntstc_hosm_step(
 
 
 _FUSED = kernel(_ntstc_hosm_step)
+
+
+def _ntstc_hosm_packed_plain(
+    Z: np.ndarray,
+    P: np.ndarray,
+    y: np.ndarray,
+    qd: np.ndarray,
+    vd: np.ndarray,
+    ad: np.ndarray,
+    f0: np.ndarray,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    w: np.ndarray,
+    hold: np.ndarray,
+    s_out: np.ndarray,
+    u_out: np.ndarray,
+) -> bool:
+    """:func:`_ntstc_hosm_step` on packed arguments; False (nothing changed) on non-finite input.
+
+    ``Z`` holds the observer's rows (z0, z1, z2, previous measurement); ``P`` the constants
+    (a1, a2, a3, h, surface kind, c0, c1, c2, c3, compensation, dt).
+    """
+    tot = sum(y.tolist()) + sum(qd.tolist()) + sum(vd.tolist()) + sum(ad.tolist())
+    if not math.isfinite(tot) and not all(bool(np.isfinite(x).all()) for x in (y, qd, vd, ad)):
+        return False
+    p = P.tolist()
+    _ntstc_hosm_step(
+        Z[0], Z[1], Z[2], Z[3], f0, p[0], p[1], p[2], p[3], y,
+        int(p[4]), p[5], p[6], p[7], p[8], qd, vd, ad, p[9] != 0.0,
+        k1, k2, w, hold, p[10], s_out, u_out,
+    )  # fmt: skip
+    return True
+
+
+def _ntstc_hosm_packed_fast(
+    Z: np.ndarray,
+    P: np.ndarray,
+    y: np.ndarray,
+    qd: np.ndarray,
+    vd: np.ndarray,
+    ad: np.ndarray,
+    f0: np.ndarray,
+    k1: np.ndarray,
+    k2: np.ndarray,
+    w: np.ndarray,
+    hold: np.ndarray,
+    s_out: np.ndarray,
+    u_out: np.ndarray,
+) -> bool:  # pragma: no cover - compiled
+    """The same arithmetic per joint (compiled: no temporaries)."""
+    n = y.shape[0]
+    for i in range(n):
+        if not (
+            math.isfinite(y[i])
+            and math.isfinite(qd[i])
+            and math.isfinite(vd[i])
+            and math.isfinite(ad[i])
+        ):
+            return False
+    a1, a2, a3, h = P[0], P[1], P[2], P[3]
+    kind = int(P[4])
+    c0, c1, c2, c3 = P[5], P[6], P[7], P[8]
+    comp = P[9] != 0.0
+    dt = P[10]
+    for i in range(n):
+        z0, z1, z2 = Z[0, i], Z[1, i], Z[2, i]
+        eps = Z[3, i] - z0
+        sg = np.sign(eps)
+        c = np.cbrt(abs(eps))
+        Z[0, i] = z0 + h * (z1 + a1 * c * c * sg)
+        z1 = z1 + h * (z2 + a2 * c * sg + f0[i])
+        z2 = z2 + h * (a3 * sg)
+        Z[1, i] = z1
+        Z[2, i] = z2
+        Z[3, i] = y[i]
+        e = y[i] - qd[i]
+        ev = z1 - vd[i]
+        if kind == 0:
+            s = e + np.sign(ev) * abs(ev) ** c0 / c1
+            drift = (c1 / c0) * (np.sign(ev) * abs(ev) ** (2.0 - c0))
+        elif kind == 1:
+            s = e + ev / c0
+            drift = c0 * ev
+        else:
+            s = e + c0 * (np.sign(e) * abs(e) ** c2) + c1 * (np.sign(ev) * abs(ev) ** c3)
+            scale = 1.0 + c0 * c2 * abs(e) ** (c2 - 1.0)
+            drift = scale * (np.sign(ev) * abs(ev) ** (2.0 - c3)) / (c1 * c3)
+        ss = np.sign(s)
+        if dt > 0.0 and not hold[i]:
+            w[i] += -dt * k2[i] * ss
+        u = ad[i] - drift + (-k1[i] * math.sqrt(abs(s)) * ss + w[i])
+        if comp:
+            u = u - z2
+        s_out[i] = s
+        u_out[i] = u
+    return True
+
+
+#: :func:`_ntstc_hosm_step` with the state and constants packed (13 kernel arguments, not 26)
+_PACKED = kernel(_ntstc_hosm_packed_plain, fast=_ntstc_hosm_packed_fast)

@@ -98,10 +98,9 @@ class Observer(ABC):
         self._model = robot.model
         self._data = robot.model.createData()
         self._to_pin = robot._to_pin
-        self.z0 = np.zeros(self.n)
-        self.z1 = np.zeros(self.n)
-        self.z2 = np.zeros(self.n)
-        self._y = np.zeros(self.n)
+        # z0, z1, z2 and the previous measurement: rows of one matrix (one kernel argument)
+        self._Z = np.zeros((4, self.n))
+        self.z0, self.z1, self.z2, self._y = self._Z
         self._step_k = _SOSMD_STEP.pick()
 
     def reset(self, y0: np.ndarray, v0: np.ndarray | None = None) -> None:
@@ -110,10 +109,12 @@ class Observer(ABC):
         The estimates ``z0, z1, z2`` are then updated in place by :meth:`update` (read
         :attr:`estimates` for copies).
         """
-        self.z0 = np.array(y0, dtype=float)
-        self.z1 = np.zeros(self.n) if v0 is None else np.array(v0, dtype=float)
-        self.z2 = np.zeros(self.n)
-        self._y = self.z0.copy()
+        Z = self._Z
+        self.z0, self.z1, self.z2, self._y = Z
+        Z[0] = y0
+        Z[1] = 0.0 if v0 is None else v0
+        Z[2] = 0.0
+        Z[3] = Z[0]
 
     @abstractmethod
     def update(self, y: np.ndarray, tau: np.ndarray, steps: int = 1) -> None:
