@@ -57,6 +57,23 @@ def kernel(fn: Callable[..., Any] | None = None, *, fast: Callable[..., Any] | N
     return wrap(fn) if fn is not None else wrap
 
 
+def _entry(k: Kernel, signature: str) -> Callable[..., Any]:
+    """``k.pick()``; with numba, its compilation for ``signature`` called without the dispatcher.
+
+    The entry point skips numba's per-call type resolution (~0.2 us a call) and does not check
+    the argument types: the caller must pass exactly ``signature``'s (use 'A'-layout arrays for
+    anything it does not own). Falls back to the dispatcher if numba does not offer it.
+    """
+    fn = k.pick()
+    if fn is k.plain:
+        return fn
+    try:
+        entry = fn.compile(signature)  # type: ignore[attr-defined]
+    except Exception:  # pragma: no cover - a numba without Dispatcher.compile
+        return fn
+    return entry if callable(entry) else fn
+
+
 def fast_path_available() -> bool:
     """True when numba is installed (``pip install supertwist[fast]``)."""
     return _numba is not None

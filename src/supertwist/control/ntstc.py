@@ -9,7 +9,7 @@ import numpy as np
 import pinocchio as pin
 
 from ..errors import ConfigError
-from .base import Controller, kernel
+from .base import Controller, _entry, _saturate_plain, kernel
 from .super_twisting import SuperTwisting, stc_gains
 from .surfaces import (
     FastNonsingularTerminalSurface,
@@ -23,6 +23,10 @@ if TYPE_CHECKING:
     from ..robot import Robot
 
 __all__ = ["NTSTController"]
+
+# rows of NTSTController._W (n columns); the compiled kernels index them by number
+_K1, _K2, _WW, _HOLD, _S, _U, _TAU, _LO, _HI = range(9)
+_NROWS = 9
 
 
 class NTSTController(Controller):
@@ -84,12 +88,17 @@ class NTSTController(Controller):
         self.stc = SuperTwisting(self.n, k1, k2)
         self.compensation = bool(compensation)
         self._law = _LAW.pick()
-        self._packed = _PACKED.pick()
+        self._packed = _entry(_PACKED, _PACKED_SIG)
         self._u = np.zeros(self.n)
         self._surf_key: tuple[Surface, int, tuple[float, float, float, float]] | None = None
         #: the fused kernel's constants (see _ntstc_hosm_packed), for the surface in _P_surf
         self._P = np.zeros(11)
         self._P_surf: Surface | None = None
+        self._sat_w = _entry(_SAT_W, _SAT_W_SIG)
+        #: the law's state, rows _K1 .. _HI; stc.k1, stc.k2, stc.w, _s, _u, _tau are its rows
+        self._W = np.zeros((_NROWS, self.n))
+        self._views: tuple[np.ndarray, ...] = ()
+        self._bind_work()
         from ..observers.hosm import HOSMObserver  # here: hosm imports control.base
 
         self._hosm_type = HOSMObserver
@@ -98,6 +107,42 @@ class NTSTController(Controller):
     def _reset_states(self, y0: np.ndarray) -> None:
         self.stc.reset()
         self._P_surf = None  # rebuild the fused constants (gains may have been changed)
+        self._bind_work()
+
+    def _bind_work(self) -> None:
+        """Copy the law's state into the work matrix and make the attributes its rows."""
+        W, stc = self._W, self.stc
+        W[_K1], W[_K2], W[_WW], W[_HOLD] = stc.k1, stc.k2, stc.w, self._sat
+        W[_S], W[_U], W[_TAU], W[_LO], W[_HI] = self._s, self._u, self._tau, self._lo, self._hi
+        stc.k1, stc.k2, stc.w = W[_K1], W[_K2], W[_WW]
+        self._s, self._u, self._tau = W[_S], W[_U], W[_TAU]
+        self._views = (stc.k1, stc.k2, stc.w, self._s, self._tau, self._sat)
+
+    def _bound(self) -> bool:
+        """True while the attributes are still the work matrix's rows (nobody rebound them)."""
+        v, stc = self._views, self.stc
+        return (
+            stc.w is v[2]
+            and self._s is v[3]
+            and self._tau is v[4]
+            and stc.k1 is v[0]
+            and stc.k2 is v[1]
+            and self._sat is v[5]
+        )
+
+    def _finish(self, tau: np.ndarray) -> np.ndarray:
+        if not self._bound():
+            self._bind_work()
+        return self._finish_w(tau)
+
+    def _finish_w(self, tau: np.ndarray) -> np.ndarray:
+        """:meth:`Controller._finish` on the work matrix (also stores the hold flags)."""
+        if not self._sat_w(self._W, tau, self._sat):
+            raise ConfigError(
+                f"controller produced a non-finite torque at t = {self._t_last}: {self._tau}; "
+                "check the gains and the measurement"
+            )
+        return self._tau
 
     def _surface_consts(self) -> tuple[int, tuple[float, float, float, float]]:
         key = self._surf_key
@@ -129,37 +174,46 @@ class NTSTController(Controller):
         clock moves only after it accepted them; anything unusual (the first update, a missed
         sample, a bad time) takes the generic route, which raises the same errors.
         """
-        P = self._fused_params() if self._ready and self._t_last is not None else None
-        if P is None:
+        P = self._P
+        if self._P_surf is not self.surface:
+            P = self._fused_params()  # type: ignore[assignment]
+        if P is None or self._t_last is None:  # not fusable, or the first update
             return super()._update(t, y, qd, vd, ad)
         try:
             tf = float(t)
-        except (TypeError, ValueError):
+            k = round((tf - self._t0) / self.dt)  # (a non-finite t raises here)
+        except (TypeError, ValueError, OverflowError):
             return super()._update(t, y, qd, vd, ad)
-        if not math.isfinite(tf):
-            return super()._update(t, y, qd, vd, ad)
-        k = round((tf - self._t0) / self.dt)
         if k - self._k_last != 1:
             return super()._update(t, y, qd, vd, ad)
+        v, stc = self._views, self.stc
+        if not (
+            stc.w is v[2]
+            and self._s is v[3]
+            and stc.k1 is v[0]
+            and stc.k2 is v[1]
+            and self._tau is v[4]
+            and self._sat is v[5]
+        ):  # an attribute was rebound (see _bind_work)
+            self._bind_work()
         obs = self.observer
-        Z = obs._Z  # type: ignore[union-attr]
-        tau = self._tau
+        z1 = obs.z1  # type: ignore[union-attr]
         if self._plain_q:
-            f0 = pin.aba(self._model, obs._data, Z[3], Z[1], tau)  # type: ignore[union-attr]
+            f0 = pin.aba(self._model, obs._data, obs._y, z1, self._tau)  # type: ignore[union-attr]
         else:
-            f0 = obs._f0(Z[3], Z[1], tau)  # type: ignore[union-attr]
-        stc = self.stc
-        if not self._packed(
-            Z, P, y, qd, vd, ad, f0, stc.k1, stc.k2, stc.w, self._sat, self._s, self._u
-        ):
+            f0 = obs._f0(obs._y, z1, self._tau)  # type: ignore[union-attr]
+        W = self._W
+        if not self._packed(obs._Z, W, P, y, qd, vd, ad, f0):  # type: ignore[union-attr]
             self._reject(y, qd, vd, ad)
         self._t_last = tf
         self._k_last = k
         if self._plain_q:
-            tau = pin.rnea(self._model, self._data, y, Z[1], self._u)
+            tau = pin.rnea(self._model, self._data, y, z1, self._u)
         else:
-            tau = self._rnea(y, Z[1], self._u)
-        return self._finish(tau)
+            tau = self._rnea(y, z1, self._u)
+        if not self._sat_w(W, tau, self._sat):
+            self._finish_w(tau)  # raises
+        return self._tau
 
     def _step(
         self, steps: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
@@ -172,22 +226,22 @@ class NTSTController(Controller):
         P = self._fused_params() if steps == 1 else None
         if P is None:
             return super()._step(steps, y, qd, vd, ad)
+        if not self._bound():
+            self._bind_work()
         obs = self.observer
-        Z = obs._Z  # type: ignore[union-attr]
+        z1 = obs.z1  # type: ignore[union-attr]
         if self._plain_q:
-            f0 = pin.aba(self._model, obs._data, Z[3], Z[1], self._tau)  # type: ignore[union-attr]
+            f0 = pin.aba(self._model, obs._data, obs._y, z1, self._tau)  # type: ignore[union-attr]
         else:
-            f0 = obs._f0(Z[3], Z[1], self._tau)  # type: ignore[union-attr]
-        stc = self.stc
-        if not self._packed(
-            Z, P, y, qd, vd, ad, f0, stc.k1, stc.k2, stc.w, self._sat, self._s, self._u
-        ):  # a non-finite input (state untouched): the generic path, as before
+            f0 = obs._f0(obs._y, z1, self._tau)  # type: ignore[union-attr]
+        if not self._packed(obs._Z, self._W, P, y, qd, vd, ad, f0):  # type: ignore[union-attr]
+            # a non-finite input (state untouched): the generic path, as before
             return super()._step(steps, y, qd, vd, ad)
         if self._plain_q:
-            tau = pin.rnea(self._model, self._data, y, Z[1], self._u)
+            tau = pin.rnea(self._model, self._data, y, z1, self._u)
         else:
-            tau = self._rnea(y, Z[1], self._u)
-        return self._finish(tau)
+            tau = self._rnea(y, z1, self._u)
+        return self._finish_w(tau)
 
     def _compute(
         self, steps: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
@@ -358,23 +412,19 @@ _FUSED = kernel(_ntstc_hosm_step)
 
 def _ntstc_hosm_packed_plain(
     Z: np.ndarray,
+    W: np.ndarray,
     P: np.ndarray,
     y: np.ndarray,
     qd: np.ndarray,
     vd: np.ndarray,
     ad: np.ndarray,
     f0: np.ndarray,
-    k1: np.ndarray,
-    k2: np.ndarray,
-    w: np.ndarray,
-    hold: np.ndarray,
-    s_out: np.ndarray,
-    u_out: np.ndarray,
 ) -> bool:
     """:func:`_ntstc_hosm_step` on packed arguments; False (nothing changed) on non-finite input.
 
-    ``Z`` holds the observer's rows (z0, z1, z2, previous measurement); ``P`` the constants
-    (a1, a2, a3, h, surface kind, c0, c1, c2, c3, compensation, dt).
+    ``Z`` holds the observer's rows (z0, z1, z2, previous measurement), ``W`` the law's
+    (k1, k2, w, hold, s, u, ...: rows ``_K1`` ..), ``P`` the constants (a1, a2, a3, h, surface
+    kind, c0, c1, c2, c3, compensation, dt).
     """
     tot = sum(y.tolist()) + sum(qd.tolist()) + sum(vd.tolist()) + sum(ad.tolist())
     if not math.isfinite(tot) and not all(bool(np.isfinite(x).all()) for x in (y, qd, vd, ad)):
@@ -383,25 +433,20 @@ def _ntstc_hosm_packed_plain(
     _ntstc_hosm_step(
         Z[0], Z[1], Z[2], Z[3], f0, p[0], p[1], p[2], p[3], y,
         int(p[4]), p[5], p[6], p[7], p[8], qd, vd, ad, p[9] != 0.0,
-        k1, k2, w, hold, p[10], s_out, u_out,
+        W[_K1], W[_K2], W[_WW], W[_HOLD], p[10], W[_S], W[_U],
     )  # fmt: skip
     return True
 
 
 def _ntstc_hosm_packed_fast(
     Z: np.ndarray,
+    W: np.ndarray,
     P: np.ndarray,
     y: np.ndarray,
     qd: np.ndarray,
     vd: np.ndarray,
     ad: np.ndarray,
     f0: np.ndarray,
-    k1: np.ndarray,
-    k2: np.ndarray,
-    w: np.ndarray,
-    hold: np.ndarray,
-    s_out: np.ndarray,
-    u_out: np.ndarray,
 ) -> bool:  # pragma: no cover - compiled
     """The same arithmetic per joint (compiled: no temporaries)."""
     n = y.shape[0]
@@ -442,15 +487,46 @@ def _ntstc_hosm_packed_fast(
             scale = 1.0 + c0 * c2 * abs(e) ** (c2 - 1.0)
             drift = scale * (np.sign(ev) * abs(ev) ** (2.0 - c3)) / (c1 * c3)
         ss = np.sign(s)
-        if dt > 0.0 and not hold[i]:
-            w[i] += -dt * k2[i] * ss
-        u = ad[i] - drift + (-k1[i] * math.sqrt(abs(s)) * ss + w[i])
+        w = W[2, i]  # _WW
+        if dt > 0.0 and W[3, i] == 0.0:  # _HOLD
+            w += -dt * W[1, i] * ss  # _K2
+            W[2, i] = w
+        u = ad[i] - drift + (-W[0, i] * math.sqrt(abs(s)) * ss + w)  # _K1
         if comp:
             u = u - z2
-        s_out[i] = s
-        u_out[i] = u
+        W[4, i] = s  # _S
+        W[5, i] = u  # _U
     return True
 
 
-#: :func:`_ntstc_hosm_step` with the state and constants packed (13 kernel arguments, not 26)
+#: :func:`_ntstc_hosm_step` with the state and constants packed (8 kernel arguments, not 26)
 _PACKED = kernel(_ntstc_hosm_packed_plain, fast=_ntstc_hosm_packed_fast)
+#: its argument types (called through :func:`~supertwist.control.base._entry`)
+_PACKED_SIG = "(float64[:, ::1], float64[:, ::1], float64[::1]" + ", float64[:]" * 5 + ")"
+
+
+def _sat_w_plain(W: np.ndarray, tau: np.ndarray, sat: np.ndarray) -> bool:
+    """The saturation of :class:`Controller` into row ``_TAU`` of W, flags in sat and ``_HOLD``."""
+    ok = _saturate_plain(tau, W[_LO], W[_HI], W[_TAU], sat)
+    W[_HOLD] = sat
+    return ok
+
+
+def _sat_w_fast(
+    W: np.ndarray, tau: np.ndarray, sat: np.ndarray
+) -> bool:  # pragma: no cover - compiled
+    ok = True
+    for i in range(tau.shape[0]):
+        t = tau[i]
+        x = min(max(t, W[7, i]), W[8, i]) if t == t else t  # _LO, _HI
+        W[6, i] = x  # _TAU
+        b = x != t
+        sat[i] = b
+        W[3, i] = 1.0 if b else 0.0  # _HOLD
+        if not math.isfinite(x):
+            ok = False
+    return ok
+
+
+_SAT_W = kernel(_sat_w_plain, fast=_sat_w_fast)
+_SAT_W_SIG = "(float64[:, ::1], float64[:], boolean[:])"
