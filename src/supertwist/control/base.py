@@ -30,6 +30,7 @@ except ImportError:  # pragma: no cover - exercised where numba is not installed
     _numba = None  # type: ignore[assignment]
 
 _FAST = _numba is not None and os.environ.get("SUPERTWIST_FAST", "1") != "0"
+_F8 = np.dtype(np.float64)
 
 
 class Kernel(NamedTuple):
@@ -243,10 +244,15 @@ class Controller(ABC):
             ConfigError: non-finite or wrongly shaped input, time not moving forward, update
                 before reset, or (oracle controllers) no true velocity fed.
         """
-        y = np.asarray(y, dtype=float)
-        qd = np.asarray(qd, dtype=float)
-        vd = np.asarray(vd, dtype=float)
-        ad = np.asarray(ad, dtype=float)
+        arr, f8 = np.ndarray, _F8  # (float64 arrays pass as they are, without a call)
+        if not (type(y) is arr and y.dtype is f8):
+            y = np.asarray(y, dtype=float)
+        if not (type(qd) is arr and qd.dtype is f8):
+            qd = np.asarray(qd, dtype=float)
+        if not (type(vd) is arr and vd.dtype is f8):
+            vd = np.asarray(vd, dtype=float)
+        if not (type(ad) is arr and ad.dtype is f8):
+            ad = np.asarray(ad, dtype=float)
         sh = self._shape
         if y.shape != sh or qd.shape != sh or vd.shape != sh or ad.shape != sh:
             self._reject(y, qd, vd, ad)
