@@ -84,12 +84,27 @@ def hosm_gains(
 class Observer(ABC):
     """Estimates (q, q', d) of n joints from position measurements, one update per period.
 
+    The second-order sliding-mode differentiator with gains (a1, a2, a3) from :func:`hosm_gains`.
+
     Args:
         robot: nominal model (its Pinocchio model is copied into a private Data buffer).
         dt: update period [s].
+        L: the bound of the gains [rad/s^3] (see the subclass).
+        gains: ``"standard"``, ``"paper-printed"`` or explicit (a1, a2, a3).
+        lambdas: (l1, l2, l3) of the standard gains.
     """
 
-    def __init__(self, robot: Robot, dt: float) -> None:
+    def __init__(
+        self,
+        robot: Robot,
+        dt: float,
+        L: float | None = 10.0,
+        gains: Literal["standard", "paper-printed"] | Sequence[float] = "standard",
+        lambdas: Sequence[float] = STANDARD_LAMBDAS,
+    ) -> None:
+        self.L = L
+        self.gains = gains
+        self.a1, self.a2, self.a3 = hosm_gains(L, gains, lambdas)
         if not (np.isfinite(dt) and dt > 0):
             raise ConfigError(f"observer period dt must be > 0 [s], got {dt}")
         self.robot = robot
@@ -172,19 +187,6 @@ class HOSMObserver(Observer):
         lambdas: (l1, l2, l3) of the standard gains.
     """
 
-    def __init__(
-        self,
-        robot: Robot,
-        dt: float,
-        L: float | None = 10.0,
-        gains: Literal["standard", "paper-printed"] | Sequence[float] = "standard",
-        lambdas: Sequence[float] = STANDARD_LAMBDAS,
-    ) -> None:
-        super().__init__(robot, dt)
-        self.L = L
-        self.gains = gains
-        self.a1, self.a2, self.a3 = hosm_gains(L, gains, lambdas)
-
     def update(self, y: np.ndarray, tau: np.ndarray, steps: int = 1) -> None:
         """Euler step(s) from the previous measurement and the held torque; then store y."""
         h, a1, a2, a3 = self.dt, self.a1, self.a2, self.a3
@@ -223,10 +225,7 @@ class LevantDifferentiator(Observer):
         gains: Literal["standard", "paper-printed"] | Sequence[float] = "standard",
         lambdas: Sequence[float] = STANDARD_LAMBDAS,
     ) -> None:
-        super().__init__(robot, dt)
-        self.L = L
-        self.gains = gains
-        self.a1, self.a2, self.a3 = hosm_gains(L, gains, lambdas)
+        super().__init__(robot, dt, L, gains, lambdas)
         self._tau = np.zeros(self.n)
         self._zero = np.zeros(self.n)
         self._d: np.ndarray | None = None
