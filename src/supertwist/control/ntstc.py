@@ -385,29 +385,10 @@ def _ntstc_hosm_step(
     z1 += h * (z2 + a2 * c * sg + f0)
     z2 += h * (a3 * sg)
     y_prev[:] = y
-    e = y - qd
-    ev = z1 - vd
-    if kind == 0:
-        s = e + np.sign(ev) * np.abs(ev) ** c0 / c1
-        drift = (c1 / c0) * (np.sign(ev) * np.abs(ev) ** (2.0 - c0))
-    elif kind == 1:
-        s = e + ev / c0
-        drift = c0 * ev
-    else:
-        s = e + c0 * (np.sign(e) * np.abs(e) ** c2) + c1 * (np.sign(ev) * np.abs(ev) ** c3)
-        scale = 1.0 + c0 * c2 * np.abs(e) ** (c2 - 1.0)
-        drift = scale * (np.sign(ev) * np.abs(ev) ** (2.0 - c3)) / (c1 * c3)
-    ss = np.sign(s)
-    if dt > 0.0:
-        w += np.where(hold, 0.0, -dt * k2 * ss)
-    u = ad - drift + (-k1 * np.sqrt(np.abs(s)) * ss + w)
-    if compensation:
-        u = u - z2
-    s_out[:] = s
-    u_out[:] = u
-
-
-_FUSED = kernel(_ntstc_hosm_step)
+    _ntstc_law(
+        kind, c0, c1, c2, c3, y, qd, vd, ad, z1, z2, compensation, k1, k2, w, hold, dt,
+        s_out, u_out,
+    )  # fmt: skip
 
 
 def _ntstc_hosm_packed_plain(
