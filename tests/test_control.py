@@ -172,6 +172,11 @@ class TestControllerErrors:
         with pytest.raises(st.ConfigError, match="does not move time forward"):
             ctrl.update(1e-3, z, z, z, z)
 
+    @pytest.mark.parametrize("cls", [st.NTSTController, st.SlidingModeController])
+    def test_observer_required(self, paper_robot, cls):
+        with pytest.raises(st.ConfigError, match=f"{cls.__name__} needs an observer"):
+            cls(paper_robot, 1e-3, None)
+
     def test_update_before_reset(self, paper_robot):
         c = st.NTSTController(paper_robot, 1e-3, st.HOSMObserver(paper_robot, 1e-3))
         z = np.zeros(2)

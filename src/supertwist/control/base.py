@@ -163,6 +163,8 @@ class Controller(ABC):
 
     #: short name used by ``supertwist compare`` and in tables
     name: str = "controller"
+    #: the control law reads the observer's estimates: constructing without one raises
+    requires_observer: bool = False
     #: True when the controller needs the plant's true velocity (see :meth:`feed_oracle`)
     uses_oracle: bool = False
 
@@ -179,6 +181,10 @@ class Controller(ABC):
         self.robot = robot
         self.dt = float(dt)
         self.n = robot.dof
+        if self.requires_observer and observer is None:
+            raise ConfigError(
+                f"{type(self).__name__} needs an observer, e.g. HOSMObserver(robot, dt, L=10.0)"
+            )
         self.observer = observer
         self.saturate = bool(saturate)
         lim = robot.effort_limits if effort_limits is None else np.asarray(effort_limits, float)

@@ -161,6 +161,7 @@ class SlidingModeController(Controller):
     """
 
     name = "smc"
+    requires_observer = True
 
     def __init__(
         self,
@@ -176,8 +177,6 @@ class SlidingModeController(Controller):
         effort_limits: Any = None,
     ) -> None:
         super().__init__(robot, dt, observer, saturate, effort_limits)
-        if observer is None:
-            raise ConfigError("SlidingModeController needs an observer (HOSMObserver(robot, dt))")
         if switching not in ("sign", "sat"):
             raise ConfigError(f"switching must be 'sign' or 'sat', got {switching!r}")
         self.surface = surface if surface is not None else LinearSurface()

@@ -60,6 +60,7 @@ class NTSTController(Controller):
     """
 
     name = "ntstc"
+    requires_observer = True
 
     def __init__(
         self,
@@ -75,8 +76,6 @@ class NTSTController(Controller):
         effort_limits: Any = None,
     ) -> None:
         super().__init__(robot, dt, observer, saturate, effort_limits)
-        if observer is None:
-            raise ConfigError("NTSTController needs an observer (HOSMObserver(robot, dt, L=...))")
         self.surface = surface if surface is not None else NonsingularTerminalSurface()
         if (k1 is None) != (k2 is None):
             raise ConfigError("give both k1 and k2, or neither (then C sets them)")
