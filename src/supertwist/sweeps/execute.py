@@ -60,8 +60,8 @@ def _worker_config() -> dict[str, Any]:
       every buffer of a run over 128 KiB (the recorded signals, the trajectory blocks) is a
       fresh mmap with its page faults (a run is 4-5 % slower with it).
 
-    Measured with benchmarks/sweep_benchmark.py. An existing cluster (``scheduler``) is used
-    as it is.
+    Each measured by A/B in a 1-worker LocalCluster, alternating clusters with and without the
+    setting. An existing cluster (``scheduler``) is used as it is.
     """
     import dask
 
