@@ -75,16 +75,21 @@ def _scaling(runs: dict[str, dict[str, Any]]) -> list[str]:
         "",
         "Generic scenario per robot (small sinusoid about the reference posture, NTSTC + HOSM,",
         "dt = 1e-4 s, 0.2 s). `update` latency and the full closed-loop step (`simulate`: 4 ABA",
-        "of the plant + the controller step + recording).",
+        "of the plant + the controller step + recording). The chains are generated with 0.1 m,",
+        "0.3 kg links: with the default 0.3 m, 1 kg links a 24-link chain (7.2 m upright)",
+        "needs more than its 200 N m limits, falls, and its replay would time the fault path",
+        "instead of an update. The max error of the replayed run shows each one tracks.",
         "",
-        "| code | robot | DOF | update [us] | rnea + aba [us] | ratio | simulate step [us] |",
-        "|---|---|---|---|---|---|---|",
+        "| code | robot | DOF | update [us] | rnea + aba [us] | ratio | simulate step [us] | "
+        "max error of the replayed run [rad] |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for label, res in runs.items():
         for r in res["scaling"]:
             L.append(
                 f"| {label} | {r['robot']} | {r['dof']} | {r['update_us']:.2f} | "
-                f"{r['pin_pair_us']:.2f} | {r['ratio']:.2f} | {r['sim_step_us']:.1f} |"
+                f"{r['pin_pair_us']:.2f} | {r['ratio']:.2f} | {r['sim_step_us']:.1f} | "
+                f"{r.get('max_error_rad', float('nan')):.1e} |"
             )
     return L
 

@@ -126,7 +126,8 @@ def latency(sc: Any, blocks: int, per_block: int, ctrl: Any = None) -> dict[str,
             pin.aba(m, d, yp, v, tau)
         tp.append((time.perf_counter() - t0) / per_block)
     c, p = float(np.median(tc)) * 1e6, float(np.median(tp)) * 1e6
-    return {"update_us": c, "pin_pair_us": p, "ratio": c / p}
+    err = float(np.abs(np.asarray(r.q) - np.asarray(r.q_des)).max())
+    return {"update_us": c, "pin_pair_us": p, "ratio": c / p, "max_error_rad": err}
 
 
 # ---------------------------------------------------------------------------- (b) throughput
@@ -168,12 +169,18 @@ def scaling_scenario(source: str, label: str) -> Any:
         return build_scenario(cfg, label)
 
 
+# short light links: a 24-link chain of the default 0.3 m, 1 kg links (7.2 m upright) needs
+# more than its 200 N m limits and falls; replaying that run would time the fault path
+CHAIN = {"link_length": 0.1, "link_mass": 0.3}
+
+
 def scaling(blocks: int, per_block: int) -> list[dict[str, Any]]:
     from supertwist.robots import chain_urdf
 
     rows = []
     for label, src in (("paper_2dof", "paper_2dof"), ("ur5", "ur5"), ("panda", "panda"),
-                       ("chain-12", chain_urdf(12)), ("chain-24", chain_urdf(24))):  # fmt: skip
+                       ("chain-12", chain_urdf(12, **CHAIN)),
+                       ("chain-24", chain_urdf(24, **CHAIN))):  # fmt: skip
         sc = scaling_scenario(src, label)
         lat = latency(sc, blocks, per_block)
         rates = []
