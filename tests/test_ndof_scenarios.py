@@ -58,3 +58,22 @@ def test_every_named_arm_has_a_one_khz_encoder_scenario():
     arms = {e.name for e in ENTRIES} - {"double_pendulum", "paper_2dof"}  # (not arms)
     assert len(arms) == 8
     assert {f"{a}-enc16" for a in arms} <= set(ENC16)
+
+
+def _worst_rms(name, sets):
+    sc = st.load_scenario(name, sets)
+    try:
+        r = st.simulate(sc)
+    except st.SimulationError as exc:  # a run that lost control may end early
+        r = exc.result  # type: ignore[attr-defined]
+    e = np.asarray(r.q) - np.asarray(r.q_des)
+    return float(np.sqrt((e[len(e) // 2 :] ** 2).mean(axis=0)).max())
+
+
+def test_so100_needs_its_safety_factor_for_the_reaching_transient_on_a_mismatched_plant():
+    """docs/robot_stack.md: at safety 1.5 so100-enc16 loses control from its 0.05 rad offset,
+    and tracks when either the offset or the model mismatch is removed."""
+    low = ["gains.safety=1.5"]
+    assert _worst_rms("so100-enc16", low) > 0.1
+    assert _worst_rms("so100-enc16", [*low, "initial.q0_offset=[0, 0, 0, 0, 0]"]) < 1e-3
+    assert _worst_rms("so100-enc16", [*low, "plant.mass_scale=1.0", "plant.payload=0"]) < 1e-3
