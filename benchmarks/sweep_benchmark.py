@@ -118,8 +118,7 @@ def measure(draws: int, rounds: int) -> dict[str, Any]:
         pool = stack.enter_context(
             ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
         )
-        ref = pool.submit(single_simulate, 5).result  # spawn and compile
-        ref()
+        pool.submit(single_simulate, 1).result()  # spawn the process, compile the kernels
         t0 = time.perf_counter()
         clusters = {k: stack.enter_context(cluster_client(None, k))[0] for k in (1, 2)}
         start_s = time.perf_counter() - t0

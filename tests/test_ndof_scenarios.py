@@ -66,8 +66,7 @@ def _worst_rms(name, sets):
         r = st.simulate(sc)
     except st.SimulationError as exc:  # a run that lost control may end early
         r = exc.result  # type: ignore[attr-defined]
-    e = np.asarray(r.q) - np.asarray(r.q_des)
-    return float(np.sqrt((e[len(e) // 2 :] ** 2).mean(axis=0)).max())
+    return max(st.compute_metrics(r).rms_error)
 
 
 def test_so100_needs_its_safety_factor_for_the_reaching_transient_on_a_mismatched_plant():
