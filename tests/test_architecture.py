@@ -31,7 +31,7 @@ LAYERS = {
     "sim": 4,
     "analysis": 5, "scenarios": 5, "compare": 5, "run": 5, "sweeps": 5,
     "viz": 6,
-    "cli": 7, "_cli_commands": 7, "__init__": 8,
+    "cli": 7, "__init__": 8,
 }  # fmt: skip
 
 #: modules allowed over 500 lines, and why

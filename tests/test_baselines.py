@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import supertwist as st
-from supertwist.control.baselines import (
+from supertwist.control.laws.baselines import (
     BASELINE_DEFAULTS,
     ComputedTorquePD,
     SlidingModeController,

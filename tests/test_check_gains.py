@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import supertwist as st
-from supertwist.analysis.gain_check import check_gains
 from supertwist.cli import main
+from supertwist.control.gains.check import check_gains
 
 NAMES = {
     "observer bound L >= |d'|/b_min",

@@ -10,7 +10,7 @@ import pytest
 
 import supertwist as st
 from supertwist.cli import main
-from supertwist.compare import PER_JOINT, compare
+from supertwist.compare.run import PER_JOINT, compare
 
 
 @pytest.fixture(scope="module")

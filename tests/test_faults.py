@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import supertwist as st
-from supertwist.control.health import HealthConfig
+from supertwist.control.health.checks import HealthConfig
 
 
 def _loop(name, T, y_fn=None, extra=None, over=(), health=None):

@@ -42,8 +42,8 @@ def test_scenarios_package_keeps_its_names():
 
 def test_control_gains_keeps_its_names():
     gains = importlib.import_module("supertwist.control.gains")
-    derivation = importlib.import_module("supertwist.control.gain_derivation")
-    auto = importlib.import_module("supertwist.control.auto_gains")
+    derivation = importlib.import_module("supertwist.control.gains.derivation")
+    auto = importlib.import_module("supertwist.control.gains.auto")
     assert sorted(gains.__all__) == [
         "AUTO",
         "DerivedGains",

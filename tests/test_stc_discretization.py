@@ -8,7 +8,7 @@ import pytest
 import supertwist as st
 from supertwist.cli import main
 from supertwist.control import make_controller
-from supertwist.control.ntstc import NTSTController
+from supertwist.control.laws.ntstc import NTSTController
 from supertwist.control.super_twisting import stc_implicit_step, stc_step
 
 K1, K2 = 3.0, 5.5

@@ -17,7 +17,7 @@ import numpy as np
 
 from supertwist import CONTROLLERS, ComputedTorqueController
 from supertwist.control import build_observer
-from supertwist.control.pd import TrackingError, gain_vector
+from supertwist.control.laws.pd import TrackingError, gain_vector
 
 if TYPE_CHECKING:
     from supertwist import Observer, Robot

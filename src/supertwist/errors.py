@@ -93,7 +93,7 @@ class FaultError(SupertwistError, RuntimeError):
 
     Attributes:
         time: the time of the update [s].
-        health: the :class:`~supertwist.control.health.Health` report of that period.
+        health: the :class:`~supertwist.control.health.checks.Health` report of that period.
         state: the controller's estimates (q_hat, v_hat, d_hat) at the fault.
     """
 

@@ -129,7 +129,7 @@ def test_written_scenario_keeps_typed_booleans(tmp_path):
 
 
 def test_builtin_scenarios_pass_the_schema():
-    from supertwist.control.baselines import BASELINE_DEFAULTS
+    from supertwist.control.laws.baselines import BASELINE_DEFAULTS
     from supertwist.scenarios import builtin_scenarios
     from supertwist.scenarios.config import load_config
     from supertwist.scenarios.schema import validate_config

@@ -4,16 +4,16 @@ Importing this package registers the built-in controllers in
 :data:`~supertwist.control.registry.CONTROLLERS`.
 """
 
-from . import baselines  # noqa: F401  (registers the baseline factories)
 from .base import Controller, ControllerProtocol, FastStepController
 from .computed_torque import ComputedTorqueController
-from .cta import ContinuousTwisting
-from .factories import build_observer
-from .ntstc import NTSTController
-from .ntstc_paper import PaperNTSTController
-from .pd import ComputedTorquePD
+from .laws import baselines  # noqa: F401  (registers the baseline factories)
+from .laws.cta import ContinuousTwisting
+from .laws.factories import build_observer
+from .laws.ntstc import NTSTController
+from .laws.ntstc_paper import PaperNTSTController
+from .laws.pd import ComputedTorquePD
+from .laws.smc import SlidingModeController
 from .registry import CONTROLLERS, make_controller, register_controller
-from .smc import SlidingModeController
 from .super_twisting import SuperTwisting, stc_gains
 from .surfaces import (
     SURFACES,

@@ -30,7 +30,7 @@ from .._jit import jitable_static
 from .._math import param_matrix
 from ..errors import ConfigError, FaultError
 from .base import Controller, all_finite
-from .health import (
+from .health.checks import (
     HB_THR,
     NHB,
     Health,
@@ -64,7 +64,7 @@ class ComputedTorqueController(Controller):
         effort_limits: ``|tau|`` bounds [N m]; default the URDF's.
         oracle: use the plant's true velocity fed through :meth:`feed_oracle`.
         health: the health checks and the fault reaction
-            (:class:`~supertwist.control.health.HealthConfig`; default: noise-free sensor,
+            (:class:`~supertwist.control.health.checks.HealthConfig`; default: noise-free sensor,
             gravity compensation on a fault).
 
     Attributes:

@@ -1,7 +1,7 @@
 """The period kernel of a computed-torque controller, composed from its components.
 
 One call per control period runs, joint by joint: the observer's step and the health checks
-of the new sample (:mod:`supertwist.control.health`), the surface, the law, the clamps of the
+of the new sample (:mod:`supertwist.control.health.checks`), the surface, the law, the clamps of the
 law's integrators, the compensation, and writes the controller's output rows
 (:mod:`supertwist.control.saturation`). It is built by :func:`period_kernel` from the
 observer's, the surface's and the law's scalar functions (:func:`~supertwist._jit.compose`).
@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from .._jit import Kernel, compose, jitable
-from .health import (
+from .health.checks import (
     D_CLAMPED,
     FAULT_FLAGS,
     HB_D,

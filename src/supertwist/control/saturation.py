@@ -38,7 +38,7 @@ __all__ = [
 #: rows of a controller's output matrix: the estimates (q_hat, v_hat, d_hat), the sliding
 #: variable, the torque, the acceleration u, the hold (saturated) flag, the torque limits, and
 #: the health rows: the measurement the law used, the innovation |y - q_hat|, the flags and
-#: the count of consecutive faulty periods (supertwist.control.health)
+#: the count of consecutive faulty periods (supertwist.control.health.checks)
 Q_HAT, V_HAT, D_HAT, S, TAU, U, HOLD, LO, HI, Y_USED, INNOV, FLAGS, FCOUNT, Y_LAST = range(14)
 NROWS = 14
 #: the first rows, the signals a simulation records: q_hat, v_hat, d_hat, s, tau

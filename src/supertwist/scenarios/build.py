@@ -18,8 +18,8 @@ import numpy as np
 import tomli_w
 
 from ..control.base import Controller
-from ..control.baselines import BASELINE_DEFAULTS
 from ..control.gains import needs_auto, resolve_auto_gains
+from ..control.laws.baselines import BASELINE_DEFAULTS
 from ..control.registry import make_controller
 from ..errors import ConfigError, MissingMeshWarning
 from ..robot import Robot, load_robot

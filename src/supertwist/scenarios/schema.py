@@ -297,7 +297,7 @@ def validate_config(cfg: Any, baseline_defaults: Mapping[str, Mapping[str, Any]]
     Args:
         cfg: the configuration (the TOML tables, overrides applied).
         baseline_defaults: each baseline controller's keys with their default values
-            (:data:`supertwist.control.baselines.BASELINE_DEFAULTS`).
+            (:data:`supertwist.control.laws.baselines.BASELINE_DEFAULTS`).
 
     Raises:
         SchemaError: a value of the wrong type or out of range (naming the key, the expected

@@ -7,15 +7,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._math import sgn
-from ..errors import ConfigError
-from .computed_torque import ComputedTorqueController
-from .super_twisting import SuperTwisting, stc_gains, stc_implicit_step, stc_step
-from .surfaces import NonsingularTerminalSurface, Surface
+from ..._math import sgn
+from ...errors import ConfigError
+from ..computed_torque import ComputedTorqueController
+from ..super_twisting import SuperTwisting, stc_gains, stc_implicit_step, stc_step
+from ..surfaces import NonsingularTerminalSurface, Surface
 
 if TYPE_CHECKING:
-    from ..observers.base import Observer
-    from ..robot import Robot
+    from ...observers.base import Observer
+    from ...robot import Robot
 
 __all__ = ["DISCRETIZATIONS", "NTSTController", "check_discretization"]
 
@@ -79,7 +79,7 @@ class NTSTController(ComputedTorqueController):
         oracle: use the plant's true velocity (``feed_oracle``) instead of an observer; not
             position-only, for experiments that isolate the observer's effect.
         health: the health checks and fault reaction
-            (:class:`~supertwist.control.health.HealthConfig`).
+            (:class:`~supertwist.control.health.checks.HealthConfig`).
         discretization: the super-twisting law's scheme, ``"explicit"`` or ``"implicit"``.
     """
 

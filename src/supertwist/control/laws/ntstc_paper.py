@@ -7,15 +7,15 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._math import spow
-from ..errors import ConfigError
+from ..._math import spow
+from ...errors import ConfigError
+from ..super_twisting import stc_implicit_step, stc_step
 from .ntstc import NTSTController
-from .super_twisting import stc_implicit_step, stc_step
 
 if TYPE_CHECKING:
-    from ..observers.base import Observer
-    from ..robot import Robot
-    from .surfaces import Surface
+    from ...observers.base import Observer
+    from ...robot import Robot
+    from ..surfaces import Surface
 
 __all__ = ["PaperNTSTController"]
 

@@ -6,15 +6,15 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from .._math import sgn
-from ..errors import ConfigError
-from .computed_torque import ComputedTorqueController
+from ..._math import sgn
+from ...errors import ConfigError
+from ..computed_torque import ComputedTorqueController
+from ..surfaces import LinearSurface, Surface
 from .pd import gain_vector
-from .surfaces import LinearSurface, Surface
 
 if TYPE_CHECKING:
-    from ..observers.base import Observer
-    from ..robot import Robot
+    from ...observers.base import Observer
+    from ...robot import Robot
 
 __all__ = ["SlidingModeController"]
 

@@ -26,8 +26,8 @@ with ``e = y - qd`` and ``ev = v - qd'``; only ``u`` differs between them:
   terminal surface ``s = e + (1/beta) sig(ev)^(p/q)`` and ``sign`` (NTSM; Feng, Yu & Man 2002,
   eq. 9, with ``drift = beta (q/p) sig(ev)^(2 - p/q)``).
 
-The super-twisting baselines reuse :class:`~supertwist.control.ntstc.NTSTController` (see
-:mod:`supertwist.control.factories`): ``stc-linear`` on the linear surface and ``ntstc-levant``
+The super-twisting baselines reuse :class:`~supertwist.control.laws.ntstc.NTSTController` (see
+:mod:`supertwist.control.laws.factories`): ``stc-linear`` on the linear surface and ``ntstc-levant``
 fed by the model-free :class:`~supertwist.observers.levant.LevantDifferentiator`.
 """
 
@@ -35,19 +35,19 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any, cast
 
-from ..errors import ConfigError
+from ...errors import ConfigError
+from ..registry import register_controller
+from ..surfaces import LinearSurface, NonsingularTerminalSurface, Surface
 from .cta import ContinuousTwisting
 from .factories import NTSTC_KEYS, build_observer, ntstc_factory
 from .ntstc import NTSTController
 from .ntstc_paper import PaperNTSTController
 from .pd import ComputedTorquePD
-from .registry import register_controller
 from .smc import SlidingModeController
-from .surfaces import LinearSurface, NonsingularTerminalSurface, Surface
 
 if TYPE_CHECKING:
-    from ..observers.base import Observer
-    from ..robot import Robot
+    from ...observers.base import Observer
+    from ...robot import Robot
 
 __all__ = ["BASELINE_DEFAULTS", "ComputedTorquePD", "SlidingModeController"]
 

@@ -77,10 +77,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import pinocchio as pin
 
-from ..errors import ConfigError
+from ...errors import ConfigError
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ...robot import Robot
 
 __all__ = [
     "SAMPLING_TOLERANCE",

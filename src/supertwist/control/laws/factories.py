@@ -4,15 +4,15 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from ..errors import ConfigError
-from ..observers.base import OBSERVERS, Observer
+from ...errors import ConfigError
+from ...observers.base import OBSERVERS, Observer
+from ..registry import CONTROLLERS, register_controller
+from ..super_twisting import stc_gains
+from ..surfaces import surface_from_config
 from .ntstc import NTSTController
-from .registry import CONTROLLERS, register_controller
-from .super_twisting import stc_gains
-from .surfaces import surface_from_config
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ...robot import Robot
 
 __all__ = [
     "DEFAULT_L", "NTSTC_KEYS", "OBSERVER_KEYS", "build_observer", "check_keys", "ntstc_factory",

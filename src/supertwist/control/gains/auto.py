@@ -2,11 +2,11 @@
 
 ``[observer] L``, ``[controller] C`` and ``[surface] beta`` may be ``"auto"`` in a scenario;
 :func:`resolve_auto_gains` replaces them by the numbers of
-:func:`~supertwist.control.gain_derivation.derive_gains` and
-:func:`~supertwist.control.gain_derivation.surface_beta`, taking the uncertainty the design
+:func:`~supertwist.control.gains.derivation.derive_gains` and
+:func:`~supertwist.control.gains.derivation.surface_beta`, taking the uncertainty the design
 assumes from the ``[gains]`` and ``[plant]`` tables and the disturbance bounds from the
 ``[[disturbances]]`` tables (:func:`disturbance_bounds`). The derivation itself is in
-:mod:`supertwist.control.gain_derivation`.
+:mod:`supertwist.control.gains.derivation`.
 """
 
 from __future__ import annotations
@@ -17,8 +17,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ConfigError
-from .gain_derivation import (
+from ...errors import ConfigError
+from .derivation import (
     SAMPLING_TOLERANCE,
     DerivedGains,
     Uncertainty,
@@ -29,7 +29,7 @@ from .gain_derivation import (
 )
 
 if TYPE_CHECKING:
-    from ..robot import Robot
+    from ...robot import Robot
 
 __all__ = [
     "AUTO",
@@ -205,7 +205,7 @@ def resolve_auto_gains(
         q0: initial positions [rad] (their offset from the trajectory sets beta).
         disturbances: the resolved ``[[disturbances]]`` tables.
         control_period: the period the gains are for [s]; given, the gains must be valid at
-            it: their :func:`~supertwist.control.gain_derivation.sampling_error` within
+            it: their :func:`~supertwist.control.gains.derivation.sampling_error` within
             ``sampling_tolerance``.
 
     Returns:
@@ -261,7 +261,7 @@ def _check_period(
     1.1`` when the law's gains are explicit (the derived C when neither is there), and the
     observer's ``L``, or its default when the table has none.
     """
-    from .factories import DEFAULT_L
+    from ..laws.factories import DEFAULT_L
 
     n = robot.dof
     C = ctrl.get("C")
@@ -301,7 +301,7 @@ def _auto_beta(
     surf: Mapping[str, Any], trajectory: Any, duration: float, e_ref: float, samples: int
 ) -> float:
     """``[surface] beta = "auto"``: :func:`surface_beta` for the nonsingular-terminal surface."""
-    from .surfaces import surface_from_config
+    from ..surfaces import surface_from_config
 
     kind = surf.get("type", "nonsingular-terminal")
     if kind != "nonsingular-terminal":

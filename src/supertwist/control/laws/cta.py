@@ -6,14 +6,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .._math import sgn, spow
-from ..errors import ConfigError
-from .computed_torque import ComputedTorqueController
+from ..._math import sgn, spow
+from ...errors import ConfigError
+from ..computed_torque import ComputedTorqueController
 from .pd import TrackingError
 
 if TYPE_CHECKING:
-    from ..observers.base import Observer
-    from ..robot import Robot
+    from ...observers.base import Observer
+    from ...robot import Robot
 
 __all__ = ["ContinuousTwisting", "cta_gains"]
 

@@ -1,7 +1,7 @@
 """``supertwist check-gains``: each stability condition of a scenario's gains, with PASS/FAIL.
 
 The conditions, for the gains the scenario builds and the bounds its design assumes
-(:func:`~supertwist.control.gain_derivation.derive_gains` with safety 1: ``|d'|`` along the
+(:func:`~supertwist.control.gains.derivation.derive_gains` with safety 1: ``|d'|`` along the
 trajectory over the uncertainty box, divided by the smallest input gain ``b_min``):
 
 * the observer's bound covers the disturbance: ``L_j >= |d_j'| / b_min``;
@@ -21,19 +21,32 @@ from __future__ import annotations
 
 import copy
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from ..control.auto_gains import design_bounds
-from ..control.gain_derivation import (
+from .auto import design_bounds
+from .derivation import (
     SAMPLING_TOLERANCE,
     Uncertainty,
     box_torque,
 )
 
 if TYPE_CHECKING:
-    from ..scenarios import Scenario
+    from ...robot import Robot
+
+
+class Scenario(Protocol):
+    """What the check reads of a built scenario (a :class:`~supertwist.Scenario` has it)."""
+
+    name: str
+    config: dict[str, Any]
+    robot: Robot
+    trajectory: Any
+    duration: float
+    control_period: float
+    controller: Any
+
 
 __all__ = ["GainCondition", "GainReport", "check_gains"]
 

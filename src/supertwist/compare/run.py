@@ -12,8 +12,6 @@ Oracle controllers (``uses_oracle``: they read the plant's true velocity, e.g.
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 import sys
@@ -21,115 +19,32 @@ import time
 import traceback
 from collections.abc import Callable, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
-from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
 
-from .analysis.metrics import compute_metrics
-from .control.registry import CONTROLLERS
-from .errors import ConfigError, SimulationError
-from .scenarios import Scenario, load_scenario
+from ..analysis.metrics import compute_metrics
+from ..control.registry import CONTROLLERS
+from ..errors import ConfigError, SimulationError
+from ..scenarios import Scenario, load_scenario
+from .plot import plot_comparison
+from .report import to_csv, to_markdown, write_text
+from .rows import DEFAULT_CONTROLLERS, PER_JOINT, Comparison, ComparisonRow
 
 __all__ = ["DEFAULT_CONTROLLERS", "Comparison", "ComparisonRow", "compare"]
 
-#: what ``supertwist compare`` runs without ``--controllers``
-DEFAULT_CONTROLLERS = (
-    "ntstc",
-    "ntstc-accel",
-    "ntstc-paper",
-    "cta",
-    "ntstc-levant",
-    "stc-linear",
-    "ntsm-sign",
-    "smc-sign",
-    "smc-sat",
-    "ctc-pd-hosm",
-    "ctc-pd-oracle",
-)
 
-#: per-joint metrics, in the column order of comparison.csv
-PER_JOINT = (
-    "rms_error",
-    "max_error",
-    "convergence_time",
-    "control_tv",
-    "max_torque",
-    "rms_velocity_estimation_error",
-)
-_UNITS = {
-    "rms_error": "rad",
-    "max_error": "rad",
-    "convergence_time": "s",
-    "control_tv": "N m",
-    "max_torque": "N m",
-    "rms_velocity_estimation_error": "rad/s",
-}
 #: at most this many samples per curve in the figures
 _PLOT_POINTS = 4000
 
-
-@dataclass
-class ComparisonRow:
-    """One controller's outcome.
-
-    Attributes:
-        controller: registered name.
-        oracle: True when it read the plant's true velocity (not position-only).
-        status: ``"ok"``, ``"diverged"`` (the closed loop blew up) or ``"error"``.
-        diverged_at: time of the divergence [s] (None unless diverged).
-        metrics: per-joint lists of :data:`PER_JOINT` (empty unless ok).
-        wall_time_s: wall time of the simulation [s].
-        message: the failure, if any.
-        t: plot time grid [s]; error: q - q_des [rad]; tau: torque [N m] (downsampled).
-    """
-
-    controller: str
-    oracle: bool
-    status: str
-    diverged_at: float | None = None
-    metrics: dict[str, list[float | None]] = field(default_factory=dict)
-    wall_time_s: float = float("nan")
-    message: str = ""
-    t: np.ndarray | None = None
-    error: np.ndarray | None = None
-    tau: np.ndarray | None = None
-
-    @property
-    def label(self) -> str:
-        """Name for tables and legends (oracles marked)."""
-        return f"{self.controller} (oracle)" if self.oracle else self.controller
-
-    def finite(self) -> bool:
-        """True when ok and every metric is a finite number (a convergence time exists)."""
-        if self.status != "ok":
-            return False
-        vals = [x for k in PER_JOINT for x in self.metrics.get(k, [None])]
-        return all(x is not None and math.isfinite(x) for x in vals) and math.isfinite(
-            self.wall_time_s
-        )
-
-
-@dataclass
-class Comparison:
-    """What :func:`compare` wrote."""
-
-    scenario: str
-    joint_names: list[str]
-    rows: list[ComparisonRow]
-    directory: Path | None
-    files: list[Path]
-
-
-# ---------------------------------------------------------------------------- workers
 _WORKER: dict[str, Any] = {}
 
 
 def _init_worker(source: str, overrides: list[str] | dict[str, Any] | None) -> None:
     import warnings
 
-    from .errors import MissingMeshWarning
+    from ..errors import MissingMeshWarning
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", MissingMeshWarning)
@@ -193,7 +108,7 @@ def _run(sc: Scenario, name: str) -> ComparisonRow:
 
 
 def _simulate(sc: Scenario, ctrl: Any) -> Any:
-    from .sim.simulate import simulate
+    from ..sim.simulate import simulate
 
     return simulate(sc, controller=ctrl)
 
@@ -270,8 +185,8 @@ def compare(
     d = Path(out) if out is not None else Path("results") / f"compare-{Path(str(label)).stem}"
     d.mkdir(parents=True, exist_ok=True)
     comp.directory = d
-    comp.files.append(_write(d / "comparison.csv", to_csv(comp)))
-    comp.files.append(_write(d / "comparison.md", to_markdown(comp, time.perf_counter() - t0)))
+    comp.files.append(write_text(d / "comparison.csv", to_csv(comp)))
+    comp.files.append(write_text(d / "comparison.md", to_markdown(comp, time.perf_counter() - t0)))
     if figures:
         comp.files.extend(plot_comparison(comp, d))
     return comp
@@ -322,117 +237,3 @@ def _run_parallel(
                     report(f.result())
                 except Exception as exc:  # a worker died: keep the others
                     report(ComparisonRow(futs[f], False, "error", message=repr(exc)))
-
-
-# ---------------------------------------------------------------------------- outputs
-def _write(path: Path, text: str) -> Path:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, path)
-    return path
-
-
-def _columns(n: int) -> list[str]:
-    cols = ["controller", "oracle", "status", "diverged_at_s"]
-    for k in PER_JOINT:
-        cols += [f"{k}_j{j + 1}" for j in range(n)]
-    return [*cols, "wall_time_s"]
-
-
-def to_csv(comp: Comparison) -> str:
-    """comparison.csv: one row per controller, per-joint columns ``<metric>_j<i>``."""
-    n = len(comp.joint_names)
-    buf = io.StringIO()
-    w = csv.writer(buf, lineterminator="\n")
-    w.writerow(_columns(n))
-    for r in comp.rows:
-        line: list[Any] = [r.controller, "oracle" if r.oracle else "", r.status]
-        line.append("" if r.diverged_at is None else f"{r.diverged_at:.6g}")
-        for k in PER_JOINT:
-            vals = r.metrics.get(k, [None] * n)
-            line += ["" if x is None else repr(float(x)) for x in vals]
-        line.append(f"{r.wall_time_s:.4f}")
-        w.writerow(line)
-    return buf.getvalue()
-
-
-def _fmt(xs: list[float | None]) -> str:
-    return " / ".join("-" if x is None else f"{x:.3g}" for x in xs)
-
-
-def to_markdown(comp: Comparison, wall: float | None = None) -> str:
-    """comparison.md: the table (per-joint values as ``j1 / j2 / ...``) and notes."""
-    lines = [
-        f"# Comparison on `{comp.scenario}`",
-        "",
-        f"Joints: {', '.join(comp.joint_names)}. Errors over the second half of the run; "
-        "convergence time: |e| <= 5e-3 rad from then on (`-`: never). Values per joint as "
-        "`j1 / j2 / ...`.",
-        "",
-        "| controller | status | "
-        + " | ".join(f"{k.replace('_', ' ')} [{_UNITS[k]}]" for k in PER_JOINT)
-        + " | wall [s] |",
-        "|---|---|" + "---|" * len(PER_JOINT) + "---|",
-    ]
-    for r in comp.rows:
-        if r.status == "ok":
-            cells = [_fmt(r.metrics[k]) for k in PER_JOINT]
-            status = "ok"
-        else:
-            when = f" at t = {r.diverged_at:g} s" if r.diverged_at is not None else ""
-            status = f"**{r.status}**{when}"
-            cells = [r.status] * len(PER_JOINT)
-        lines.append(f"| {r.label} | {status} | " + " | ".join(cells) + f" | {r.wall_time_s:.1f} |")
-    lines.append("")
-    if any(r.oracle for r in comp.rows):
-        lines.append(
-            "(oracle): reads the plant's true velocity, not position-only; an upper bound on "
-            "what a velocity observer can give, not a deployable controller. Its velocity "
-            "estimation error is 0 by construction."
-        )
-        lines.append("")
-    for r in comp.rows:
-        if r.status != "ok" and r.message:
-            lines.append(f"- {r.label}: {r.message.splitlines()[0]}")
-    if wall is not None:
-        lines += ["", f"Total wall time {wall:.1f} s."]
-    return "\n".join(lines) + "\n"
-
-
-def plot_comparison(comp: Comparison, directory: Path) -> list[Path]:
-    """Overlay figures: |tracking error| (log) and torque, one panel per joint."""
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from matplotlib.figure import Figure
-
-    n = len(comp.joint_names)
-    out = []
-    for kind, fname, ylabel in (
-        ("error", "comparison_error.png", "|q - q_des| [rad]"),
-        ("tau", "comparison_torque.png", "tau [N m]"),
-    ):
-        fig = Figure(figsize=(9, 2.4 * n + 0.6), constrained_layout=True)
-        FigureCanvasAgg(fig)
-        axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-        for r in comp.rows:
-            data = getattr(r, kind)
-            if r.t is None or data is None:
-                continue
-            for j, ax in enumerate(axes):
-                y = np.abs(data[:, j]) if kind == "error" else data[:, j]
-                if kind == "error":
-                    y = np.maximum(y, 1e-12)
-                ax.plot(r.t, y, lw=0.8, label=r.label, ls="--" if r.oracle else "-")
-        for j, ax in enumerate(axes):
-            if kind == "error":
-                ax.set_yscale("log")
-            ax.set_ylabel(f"{comp.joint_names[j]}\n{ylabel}")
-            ax.grid(True, alpha=0.3)
-        axes[-1].set_xlabel("t [s]")
-        axes[0].legend(fontsize=7, ncol=4, loc="upper right")
-        axes[0].set_title(
-            f"{comp.scenario}: {'tracking error' if kind == 'error' else 'control input'}"
-        )
-        p = directory / fname
-        fig.savefig(p, dpi=110)
-        out.append(p)
-    return out

@@ -6,13 +6,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from ..errors import ConfigError
-from .computed_torque import ComputedTorqueController
-from .surfaces.base import Surface
+from ...errors import ConfigError
+from ..computed_torque import ComputedTorqueController
+from ..surfaces.base import Surface
 
 if TYPE_CHECKING:
-    from ..observers.base import Observer
-    from ..robot import Robot
+    from ...observers.base import Observer
+    from ...robot import Robot
 
 __all__ = ["ComputedTorquePD", "TrackingError", "gain_vector"]
 
