@@ -23,7 +23,7 @@ PKG = "supertwist"
 
 #: layer of each top-level module or subpackage (imports may only point to the same or lower)
 LAYERS = {
-    "errors": 0, "registry": 0, "_jit": 0, "_math": 0, "plugins": 0,
+    "errors": 0, "registry": 0, "_jit": 0, "_math": 0, "plugins": 0, "params": 0,
     "_urdf": 1, "_arm_model": 1, "_inertia": 1, "robots": 1, "robot": 1, "paper_arm": 1,
     "uncertainty": 1, "dynamics": 1,
     "observers": 2,
@@ -59,12 +59,16 @@ def _is_type_checking(node: ast.If) -> bool:
     )
 
 
-def _runtime_imports(tree: ast.AST) -> list[ast.Import | ast.ImportFrom]:
+def _runtime_imports(
+    tree: ast.AST, type_only: bool = False
+) -> list[ast.Import | ast.ImportFrom]:
+    """The imports of a module: at run time (module level and inside functions), and with
+    ``type_only`` also those under ``if TYPE_CHECKING:``."""
     found: list[ast.Import | ast.ImportFrom] = []
 
     def visit(node: ast.AST) -> None:
         for child in ast.iter_child_nodes(node):
-            if isinstance(child, ast.If) and _is_type_checking(child):
+            if isinstance(child, ast.If) and _is_type_checking(child) and not type_only:
                 for sub in child.orelse:
                     visit(sub)
                 continue
@@ -84,10 +88,10 @@ def _resolve(mod: str, path: Path, node: ast.ImportFrom) -> str:
     return node.module or ""
 
 
-def _graph() -> dict[str, set[str]]:
+def _graph(type_only: bool = False) -> dict[str, set[str]]:
     graph: dict[str, set[str]] = {m: set() for m in MODULES}
     for mod, path in MODULES.items():
-        for node in _runtime_imports(ast.parse(path.read_text())):
+        for node in _runtime_imports(ast.parse(path.read_text()), type_only):
             targets = []
             if isinstance(node, ast.Import):
                 targets = [a.name for a in node.names]
@@ -114,7 +118,8 @@ def _parents(mod: str) -> set[str]:
 
 
 def test_import_graph_has_no_cycle():
-    graph = _graph()
+    """No cycle, counting the imports for annotations (``if TYPE_CHECKING:``) too."""
+    graph = _graph(type_only=True)
     # a submodule's own package __init__ imports it: that edge is the package's, not a cycle
     edges = {m: {t for t in ts if t not in _parents(m)} for m, ts in graph.items()}
     state: dict[str, int] = {}

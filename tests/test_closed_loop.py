@@ -107,12 +107,12 @@ def test_divergence_raises_with_time_and_saves_partial(tmp_path):
 @pytest.mark.parametrize(
     ("over", "match"),
     [
-        (["surface.p=4"], "p must be a positive odd integer"),
-        (["observer.L=-1"], "L must be finite and > 0"),
-        (["controller.C=0"], "C must be finite and > 0"),
+        (["surface.p=4"], "surface.p: expected a positive odd integer, got 4"),
+        (["observer.L=-1"], r"observer.L: expected a number > 0 .* got -1"),
+        (["controller.C=0"], r"controller.C: expected a number > 0 .* got 0"),
         (["controller.gain=3"], r"\[controller\] has unknown keys \['gain'\]"),
         (["initial.q0=[1.0]"], "initial.q0 must be 2 finite values"),
-        (["control_period=0"], "control_period must be in"),
+        (["control_period=0"], r"control_period: expected a number > 0 \[s\], got 0"),
     ],
 )
 def test_bad_scenario_values(over, match):

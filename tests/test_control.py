@@ -21,13 +21,14 @@ def mass():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"p": 4, "q": 3}, "p must be a positive odd integer"),
-        ({"p": 5, "q": -3}, "q must be a positive odd integer"),
+        ({"p": 4, "q": 3}, "p: expected a positive odd integer, got 4"),
+        ({"p": 5, "q": -3}, "q: expected a positive odd integer, got -3"),
         ({"p": 7, "q": 3}, "p/q = 7/3 must lie in"),
         ({"p": 3, "q": 5}, "p/q = 3/5 must lie in"),
         ({"p": 5.5, "q": 3}, "positive odd integer"),
-        ({"beta": 0.0}, "beta must be finite and > 0"),
-        ({"beta": -1.0}, "beta must be finite and > 0"),
+        ({"beta": 0.0}, r"beta: expected a number > 0 .*, got 0.0"),
+        ({"beta": -1.0}, r"beta: expected a number > 0 .*, got -1.0"),
+        ({"pp": 3}, "has no parameter 'pp'; valid: beta, p, q"),
     ],
 )
 def test_nonsingular_surface_rejects_bad_parameters(kwargs, match):
@@ -36,7 +37,7 @@ def test_nonsingular_surface_rejects_bad_parameters(kwargs, match):
 
 
 def test_fast_surface_and_linear_surface_validate():
-    with pytest.raises(st.ConfigError, match="g2 must lie in"):
+    with pytest.raises(st.ConfigError, match="g2: expected a number > 1 and < 2"):
         st.FastNonsingularTerminalSurface(g2=2.5, g1=3.0)
     with pytest.raises(st.ConfigError, match="g1 must be > g2"):
         st.FastNonsingularTerminalSurface(g1=1.2, g2=1.5)
@@ -202,8 +203,9 @@ class TestControllerErrors:
 
     @pytest.mark.parametrize(
         ("kwargs", "match"),
-        [({"C": -1.0}, "C must be finite and > 0"), ({"k1": 1.0}, "both k1 and k2"),
-         ({"k1": 1.0, "k2": 0.0}, "k2 must be finite and > 0")],
+        [({"C": -1.0}, r"C: expected a number > 0 .*, got -1.0"), ({"k1": 1.0}, "both k1 and k2"),
+         ({"k1": 1.0, "k2": 0.0}, r"k2: expected a number > 0 .*, got 0.0"),
+         ({"CC": 1.0}, "has no parameter 'CC'; valid: C, k1, k2, compensation")],
     )  # fmt: skip
     def test_invalid_gains(self, paper_robot, kwargs, match):
         with pytest.raises(st.ConfigError, match=match):

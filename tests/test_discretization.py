@@ -16,9 +16,9 @@ def _sig(x, a):
 @pytest.mark.parametrize("h", [1e-4, 1e-3])
 def test_implicit_step_satisfies_the_implicit_euler_equations(h):
     a1, a2, a3 = 4.3, 9.8, 11.0
-    P = np.array([[a1], [a2], [a3], [1.0]])
+    P = np.array([[a1], [a2], [a3]])
     rng = np.random.default_rng(7)
-    step = SecondOrderDifferentiator.kernel
+    step = SecondOrderDifferentiator.kernel_implicit
     for _ in range(300):
         Z = rng.normal(0, 1, (3, 1)) * np.array([[1e-2], [0.5], [5.0]])
         z0, z1, z2 = Z[:, 0].copy()

@@ -55,8 +55,8 @@ def test_filtering_beats_the_differentiator_with_noise_at_the_signals_own_bound(
     h, L = 1e-3, 1.0
     t = np.arange(10001) * h
     sig = np.sin(t) + 1e-3 * np.random.default_rng(0).normal(size=t.size)
-    P_h = np.array([*hosm_gains(L), 0.0]).reshape(4, 1)
-    P_f = np.array([*filtering_gains(L, 1), 1.0]).reshape(6, 1)
+    P_h = np.array(hosm_gains(L)).reshape(3, 1)
+    P_f = np.array(filtering_gains(L, 1)).reshape(5, 1)
     hosm = _velocity_rms(SecondOrderDifferentiator.kernel, P_h, 3, sig, h, np.cos(t))
     filt = _velocity_rms(FilteringDifferentiator.kernel, P_f, 5, sig, h, np.cos(t))
     assert filt < 0.6 * hosm
@@ -69,7 +69,7 @@ def test_filtering_is_a_scenario_observer_and_bad_options_are_refused():
     assert isinstance(sc.controller.observer, FilteringDifferentiator)
     assert sc.controller.observer.to_config() == {"type": "filtering", "L": 10.0, "filtering": 2}
     robot = sc.robot
-    with pytest.raises(st.ConfigError, match="filtering order must be 1 or 2, got 3"):
+    with pytest.raises(st.ConfigError, match="filtering: expected an integer >= 1 and <= 2, got 3"):
         FilteringDifferentiator(robot, 1e-3, filtering=3)
     with pytest.raises(st.ConfigError, match="needs 4 positive lambdas"):
         FilteringDifferentiator(robot, 1e-3, lambdas=(1.1, 2.0))

@@ -62,7 +62,8 @@ def test_paper_law_is_eq_35_with_the_regularised_factor():
         (s, ds, drift) = surf.evaluate([e], [ev])[:, 0]
         X = np.array([[rng.normal()]])
         w0 = X[0, 0]
-        u = law(X, 0, e, ev, s, ds, drift, ad, 0.0, False, PL)
+        u, s_law = law(X, 0, e, ev, s, ds, drift, ad, 0.0, False, PL)
+        assert s_law == s  # (the law reports the surface's s)
         v = -k1 * np.sqrt(abs(s)) * np.sign(s) + w0
         factor = (2.5 * 3 / 5) * max(abs(ev), 1e-3) ** (1 - 5 / 3)
         ref = ad - (2.5 * 3 / 5) * np.sign(ev) * abs(ev) ** (2 - 5 / 3) + factor * v

@@ -76,11 +76,12 @@ def test_standard_and_paper_printed_gains():
 @pytest.mark.parametrize(
     ("kwargs", "match"),
     [
-        ({"L": -1.0}, "L must be finite and > 0"),
-        ({"L": float("nan")}, "L must be finite"),
-        ({"gains": "fancy"}, "unknown observer gains 'fancy'"),
-        ({"gains": (1.0, -2.0, 3.0)}, "gains must be finite and > 0"),
-        ({"gains": (1.0, 2.0)}, r"must be \(a1, a2, a3\)"),
+        ({"L": -1.0}, r"L: expected a number > 0 .*, got -1.0"),
+        ({"L": float("nan")}, r"L: expected a number > 0 .*, got nan"),
+        ({"gains": "fancy"}, r"gains: expected 'standard' or 'paper-printed' or .*'fancy'"),
+        ({"gains": (1.0, -2.0, 3.0)}, r"gains: .*a list, each a number > 0 \(3 of them\)"),
+        ({"gains": (1.0, 2.0)}, r"gains: .*\(3 of them\).*got \(1.0, 2.0\)"),
+        ({"LL": 2.0}, "has no parameter 'LL'; valid: L, gains, lambdas, discretization"),
     ],
 )
 def test_bad_observer_parameters(paper_robot, kwargs, match):

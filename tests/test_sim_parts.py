@@ -35,8 +35,9 @@ def test_disturbance_terms_sum():
     ("cfg", "match"),
     [
         ([{"type": "gust"}], "unknown type 'gust'"),
-        ([{"type": "constant", "value": [1.0, 2.0, 3.0]}], "must be a number or 2 values"),
-        ([{"type": "friction", "viscous": -1.0}], "must be >= 0"),
+        ([{"type": "constant", "value": [1.0, 2.0, 3.0]}], "value has 3 values; the robot has 2"),
+        ([{"type": "friction", "viscous": -1.0}], r"viscous: expected a number >= 0"),
+        ([{"type": "friction", "visc": 1.0}], r"unknown keys \['visc'\]; valid keys: \["),
         ([{"type": "sinusoid", "amplitude": 1.0}], "frequency"),
     ],
 )

@@ -71,8 +71,14 @@ def test_implicit_law_reaches_s_zero_exactly_and_stops_switching(rho):
     assert out[False][0] > 1e-9 and out[False][1] > 1.0  # the explicit one keeps chattering
 
 
-def _law_matrix(scheme, rho=1.0 / 3.0):
-    return np.array([[K1], [K2], [rho], [0.0], [0.0], [scheme]])
+def _law_matrix(rho=1.0 / 3.0):
+    """Rows k1, k2, rho, band, band drift (no band)."""
+    return np.array([[K1], [K2], [rho], [0.0], [0.0]])
+
+
+def _law(scheme):
+    """The NTSTC's law composed with the explicit (0) or the implicit (1) super-twisting step."""
+    return NTSTController.law_implicit if scheme else NTSTController.law
 
 
 def test_ntstc_law_on_the_unperturbed_double_integrator():
@@ -82,11 +88,11 @@ def test_ntstc_law_on_the_unperturbed_double_integrator():
     PS = surface.param_matrix(1)
     h, out = 1e-3, {}
     for scheme in (0.0, 1.0):
-        P, X = _law_matrix(scheme), np.zeros((1, 1))
+        P, X, law = _law_matrix(), np.zeros((1, 1)), _law(scheme)
         e, ev, us, ss = 0.1, 0.0, [], []
         for k in range(4000):
             s, ds, drift = type(surface).kernel(e, ev, PS, 0)
-            u = NTSTController.law(X, 0, e, ev, s, ds, drift, 0.0, h if k else 0.0, False, P)
+            u, _ = law(X, 0, e, ev, s, ds, drift, 0.0, h if k else 0.0, False, P)
             e, ev = e + h * ev, ev + h * u
             us.append(u + drift)
             ss.append(s)
@@ -99,20 +105,22 @@ def test_ntstc_law_holds_w_when_told():
     X = np.array([[0.7]])
     for scheme in (0.0, 1.0):
         X[0, 0] = 0.7
-        NTSTController.law(X, 0, 0.1, 0.2, 0.3, 0.1, 0.5, 0.0, 1e-3, True, _law_matrix(scheme))
+        law = _law(scheme)
+        law(X, 0, 0.1, 0.2, 0.3, 0.1, 0.5, 0.0, 1e-3, True, _law_matrix())
         assert X[0, 0] == 0.7
-        NTSTController.law(X, 0, 0.1, 0.2, 0.3, 0.1, 0.5, 0.0, 0.0, False, _law_matrix(scheme))
+        law(X, 0, 0.1, 0.2, 0.3, 0.1, 0.5, 0.0, 0.0, False, _law_matrix())
         assert X[0, 0] == 0.7  # h = 0: the first update integrates nothing
-        NTSTController.law(X, 0, 0.1, 0.2, 0.3, 0.1, 0.5, 0.0, 1e-3, False, _law_matrix(scheme))
+        law(X, 0, 0.1, 0.2, 0.3, 0.1, 0.5, 0.0, 1e-3, False, _law_matrix())
         assert X[0, 0] == pytest.approx(0.7 - 1e-3 * K2)
 
 
 def test_discretization_is_a_controller_key_and_a_bad_one_is_refused(tmp_path, capsys):
     sc = st.load_scenario("paper", ["duration=0.01", "controller.discretization='implicit'"])
     assert sc.controller.discretization == "implicit"
-    assert sc.controller.law_params()[5] == 1.0
+    assert sc.controller.law_kernel() is NTSTController.law_implicit  # (a compiled-in choice)
     paper = make_controller("ntstc-paper", sc.robot, 1e-4, sc.config)
-    assert paper.discretization == "implicit" and paper.law_params()[5] == 1.0
+    assert paper.discretization == "implicit"
+    assert paper.law_kernel() is type(paper).law_implicit
     with pytest.raises(st.ConfigError, match="discretization.*'explicit' or 'implicit'"):
         st.load_scenario("paper", ["controller.discretization='trapezoidal'"])
     obs = st.HOSMObserver(sc.robot, 1e-4)

@@ -9,10 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as hst
 
 import supertwist as st
+from supertwist.sim.spline import Spline
 from supertwist.sim.trajectories import (
     Quintic,
     Sinusoid,
-    Spline,
     Trajectory,
     trajectory_from_config,
 )
@@ -333,13 +333,13 @@ def test_config_broadcasts_scalars_to_dof() -> None:
         ({"amplitude": 1}, "unknown trajectory type None"),
         (
             {"type": "sinusoid", "amplitude": 1, "frequency": 1, "freq": 2},
-            "unknown key\\(s\\) freq.*valid keys: type, amplitude, frequency, phase, offset",
+            "unknown keys \\['freq'\\]; valid keys: \\['amplitude', 'frequency', 'offset', 'phase'",
         ),
         ({"type": "quintic", "q_start": 0, "q_goal": 1}, "lacks the key\\(s\\) duration"),
         ({"type": "spline", "times": [0, 1], "waypoints": [[0], [1]]}, "robot has 2"),
         (
             {"type": "sinusoid", "amplitude": [1, 1, 1], "frequency": 1},
-            "dof has 2, amplitude has 3",
+            "trajectory.amplitude has 3 values; the robot has 2 joints",
         ),
     ],
 )

@@ -6,7 +6,9 @@
     tau = M0(y) u + C0(y, v) v + G0(y)
 
 It reuses everything else: the observer, the saturation, the compiled period. Registered as the
-controller ``ctc-pid`` (``controller_type = "ctc-pid"`` or ``--controllers ctc-pid``).
+controller ``ctc-pid`` (``controller_type = "ctc-pid"`` or ``--controllers ctc-pid``); its gains
+are declared in ``SPEC`` (the base parameters ``compensation``, ``saturate``, ``effort_limits``
+come with ``BASE_SPEC``).
 """
 
 from __future__ import annotations
@@ -15,12 +17,20 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from supertwist import CONTROLLERS, ComputedTorqueController
-from supertwist.control import build_observer
-from supertwist.control.laws.pd import TrackingError, gain_vector
+from supertwist import ComputedTorqueController
+from supertwist.control import build_observer, register_controller
+from supertwist.control.computed_torque import BASE_SPEC
+from supertwist.params import Param, num
 
 if TYPE_CHECKING:
-    from supertwist import Observer, Robot
+    from supertwist import Robot
+
+SPEC = BASE_SPEC.with_defaults(compensation=False).extend(
+    Param("kp", num(0, open_lo=True), "stiffness", "1/s^2", 400.0, per_joint=True, row=True),
+    Param("kd", num(0, open_lo=True), "damping", "1/s", 40.0, per_joint=True, row=True),
+    Param("ki", num(0), "integral gain", "1/s^3", 1000.0, per_joint=True, row=True),
+)
+R = SPEC.rows
 
 
 class ComputedTorquePID(ComputedTorqueController):
@@ -36,31 +46,22 @@ class ComputedTorquePID(ComputedTorqueController):
     name = "ctc-pid"
     requires_observer = True
     law_state = ("xi",)
-
-    def __init__(
-        self, robot: Robot, dt: float, observer: Observer, kp: Any = 400.0, kd: Any = 40.0,
-        ki: Any = 1000.0, **kw: Any,
-    ) -> None:  # fmt: skip
-        n = robot.dof
-        self.kp, self.kd = gain_vector(kp, n, "kp", "1/s^2"), gain_vector(kd, n, "kd", "1/s")
-        self.ki = gain_vector(ki, n, "ki", "1/s^3", allow_zero=True)
-        super().__init__(robot, dt, observer, TrackingError(), compensation=False, **kw)
+    spec = SPEC
 
     @staticmethod
     def law(
         X: np.ndarray, j: int, e: float, ev: float, s: float, ds: float, drift: float,
         ad: float, h: float, hold: bool, P: np.ndarray,
-    ) -> float:  # fmt: skip
-        """``u = qd'' - kd ev - kp e - ki xi``; P rows kp, kd, ki; X row xi."""
+    ) -> tuple[float, float]:  # fmt: skip
+        """``u = qd'' - kd ev - kp e - ki xi``; X row xi."""
         if not hold:
             X[0, j] += h * e
-        return ad - P[1, j] * ev - P[0, j] * e - P[2, j] * X[0, j]
-
-    def law_params(self) -> tuple[Any, ...]:
-        return (self.kp, self.kd, self.ki)
+        return ad - P[R.kd, j] * ev - P[R.kp, j] * e - P[R.ki, j] * X[0, j], s
 
 
-@CONTROLLERS.register("ctc-pid", "computed-torque PID on the scenario's observer (an example)")
+@register_controller(
+    "ctc-pid", "computed-torque PID on the scenario's observer (an example)", spec=SPEC
+)
 def ctc_pid(robot: Robot, dt: float, config: dict[str, Any]) -> ComputedTorquePID:
     """The factory: the scenario's [observer], gains from [controller.ctc-pid]."""
     gains = dict(config.get("controller", {}).get("ctc-pid", {}))

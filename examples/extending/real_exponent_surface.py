@@ -4,16 +4,27 @@
 with sig() the parity is not needed, and r = 3/2 makes the reduced loop homogeneous). The only
 registration is the decorator; import this file (``supertwist --plugin real_exponent_surface.py``
 or ``import real_exponent_surface``) and ``[surface] type = "real-exponent-terminal"`` works.
+
+Its two parameters are declared once, in ``SPEC``: the constructor
+(``RealExponentTerminalSurface(beta=2.0, r=1.5)``), its checks, ``to_config``, the scenario
+schema of ``[surface]``, the kernel's rows (``P[R.beta, j]``) and the docs table come from it.
 """
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
-from supertwist import SURFACES, ConfigError, Surface
+from supertwist import SURFACES, Surface
 from supertwist._math import sgn
+from supertwist.params import Param, Spec, num
+
+SPEC = Spec(
+    Param("beta", num(0, open_lo=True), "gain of the velocity term", "rad^(r-1) s^-r", 2.5,
+          row=True),
+    Param("r", num(1, 2, open_lo=True, open_hi=True), "the exponent, in (1, 2)", "", 1.5,
+          row=True),
+)  # fmt: skip
+R = SPEC.rows
 
 
 @SURFACES.register("real-exponent-terminal", "s = e + sig(ev)^r / beta, any real 1 < r < 2")
@@ -25,26 +36,17 @@ class RealExponentTerminalSurface(Surface):
         r: the exponent, in (1, 2).
     """
 
-    def __init__(self, beta: float = 2.5, r: float = 1.5) -> None:
-        self.beta, self.r = float(beta), float(r)
-        if not (np.isfinite(self.beta) and self.beta > 0):
-            raise ConfigError(f"surface beta must be finite and > 0, got {beta}")
-        if not 1.0 < self.r < 2.0:
-            raise ConfigError(f"surface exponent r must lie in (1, 2), got {r}")
+    spec = SPEC
+    beta: float
+    r: float
 
     @staticmethod
     def kernel(e: float, ev: float, P: np.ndarray, j: int) -> tuple[float, float, float]:
-        """(s, ds/dev, drift) of joint j; P rows: beta, r (one column per joint)."""
-        beta, r = P[0, j], P[1, j]
+        """(s, ds/dev, drift) of joint j."""
+        beta, r = P[R.beta, j], P[R.r, j]
         a = abs(ev)
         return (
             e + sgn(ev) * a**r / beta,
             r * a ** (r - 1.0) / beta,
             beta * sgn(ev) * a ** (2.0 - r) / r,
         )
-
-    def params(self) -> tuple[Any, ...]:
-        return (self.beta, self.r)
-
-    def to_config(self) -> dict[str, Any]:
-        return {"type": self.kind, "beta": self.beta, "r": self.r}

@@ -46,13 +46,30 @@ BAD_SETS = {
     "unknown controller key": (["controller.CC=2"], ["[controller] has unknown keys", "CC"]),
     "surface.p='7'": (["surface.p='7'"], ["surface.p", "integer", "'7'"]),
     "surface.p=7.5": (["surface.p=7.5"], ["surface.p", "integer", "7.5"]),
-    "surface.p=4": (["surface.p=4"], ["p must be a positive odd integer"]),
+    "surface.p=4": (["surface.p=4"], ["surface.p", "positive odd integer", "4"]),
     "surface.beta=true": (["surface.beta=true"], ["surface.beta", "True (bool)"]),
-    "observer.L=-1": (["observer.L=-1"], ["L must be finite and > 0", "-1"]),
+    "observer.L=-1": (["observer.L=-1"], ["observer.L", "number > 0", "-1"]),
     "observer.L='fast'": (["observer.L='fast'"], ["observer.L", "'auto'", "'fast'"]),
     "controller.C=false": (["controller.C=false"], ["controller.C", "False (bool)"]),
     "controller.C=[]": (["controller.C=[]"], ["controller.C", "[]"]),
-    "controller.C=0": (["controller.C=0"], ["C must be finite and > 0"]),
+    "controller.C=0": (["controller.C=0"], ["controller.C", "number > 0", "got 0"]),
+    "surface.pp=3": (["surface.pp=3"], ["[surface] has unknown keys ['pp']", "valid keys", "'p'"]),
+    "unknown surface type key": (
+        ["surface.type='linear'", "surface.beta=2"],
+        ["[surface] has unknown keys ['beta']", "'lam'"],
+    ),
+    "baseline unknown key": (
+        ["controller.smc-sign.KK=2"],
+        ["[controller.smc-sign] has unknown keys ['KK']", "'K'"],
+    ),
+    "fast surface g2=3": (
+        ["surface.type='fast-nonsingular-terminal'", "surface.g2=3"],
+        ["surface.g2", "< 2", "3"],
+    ),
+    "filtering L='10'": (
+        ["observer.type='filtering'", "observer.L='10'"],
+        ["observer.L", "a number > 0", "'10'"],
+    ),
     "controller.band=-1": (["controller.band=-1"], ["controller.band", "number >= 0"]),
     "baseline K=true": (
         ["controller.smc-sign.K=true"],
@@ -114,9 +131,25 @@ def test_bad_override_through_the_cli(case, tmp_path, capsys):
     assert not out.exists()
 
 
-def test_string_boolean_in_a_plugin_table_is_refused():
+def test_a_plugin_table_is_typed_by_its_spec_and_unknown_types_are_refused():
+    from supertwist.params import Param, Spec, num
+    from supertwist.sim.disturbances import DISTURBANCES, ConstantTorque
+
+    @DISTURBANCES.register("test-plugin-torque", "a constant torque (a test plugin)")
+    class PluginTorque(ConstantTorque):
+        spec = Spec(Param("amplitude", num(), "the torque", "N m", per_joint=True))
+
+        def __init__(self, n, amplitude):
+            super().__init__(n, amplitude)
+
     with pytest.raises(st.ConfigError, match=r"disturbances\[0\]\.amplitude.*'off'"):
-        st.load_scenario("paper", {"disturbances": [{"type": "myplugin", "amplitude": "off"}]})
+        st.load_scenario(
+            "paper", {"disturbances": [{"type": "test-plugin-torque", "amplitude": "off"}]}
+        )
+    with pytest.raises(st.ConfigError, match=r"disturbances\[0\] has unknown keys \['amp'\]"):
+        st.load_scenario("paper", {"disturbances": [{"type": "test-plugin-torque", "amp": 1}]})
+    with pytest.raises(st.ConfigError, match=r"unknown type 'myplugin'; valid: \["):
+        st.load_scenario("paper", {"disturbances": [{"type": "myplugin", "amplitude": 1}]})
 
 
 def test_written_scenario_keeps_typed_booleans(tmp_path):
@@ -129,14 +162,13 @@ def test_written_scenario_keeps_typed_booleans(tmp_path):
 
 
 def test_builtin_scenarios_pass_the_schema():
-    from supertwist.control.laws.baselines import BASELINE_DEFAULTS
     from supertwist.scenarios import builtin_scenarios
     from supertwist.scenarios.config import load_config
     from supertwist.scenarios.schema import validate_config
 
     for name in builtin_scenarios():
         cfg, _ = load_config(name)
-        validate_config(cfg, BASELINE_DEFAULTS)
+        validate_config(cfg)
 
 
 @pytest.mark.parametrize(

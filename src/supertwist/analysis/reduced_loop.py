@@ -28,17 +28,18 @@ if TYPE_CHECKING:
 __all__ = ["ReducedLoopResult", "reduced_loop", "start_grid"]
 
 _SIG = (
-    "(float64[::1], float64[::1], float64[:, ::1], float64[:, ::1], float64[:, ::1], float64,"
-    " int64, float64, float64, int64, int64, float64[:, ::1], float64[:, ::1], float64[::1],"
-    " float64[::1])"
+    "(float64[::1], float64[::1], float64[:, ::1], float64[:, ::1], float64[:, ::1],"
+    " float64[:, ::1], float64, int64, float64, float64, int64, int64, float64[:, ::1],"
+    " float64[:, ::1], float64[::1], float64[::1])"
 )
 
 
-def _build(surface: Any, law: Any) -> Any:
+def _build(surface: Any, advance: Any, law: Any) -> Any:
     def run(
         E: np.ndarray,
         EV: np.ndarray,
         X: np.ndarray,
+        XS: np.ndarray,
         PS: np.ndarray,
         PL: np.ndarray,
         dt: float,
@@ -61,8 +62,9 @@ def _build(surface: Any, law: Any) -> Any:
             c2 = dt * math.cos(w * t) / w + (math.sin(w * t) - math.sin(w * (t + dt))) / (w * w)
             for j in range(m):
                 e, ev = E[j], EV[j]
-                s, ds, drift = surface(e, ev, PS, j)
-                u = law(X, j, e, ev, s, ds, drift, 0.0, h, False, PL)
+                advance(e, ev, PS, j, XS, h)
+                s, ds, drift = surface(e, ev, PS, j, XS)
+                u, _ = law(X, j, e, ev, s, ds, drift, 0.0, h, False, PL)
                 if k >= k_late:
                     if k > k_late:
                         tv[j] += abs(u - u_prev[j])
@@ -160,13 +162,17 @@ def reduced_loop(
     every = max(1, int(round(record_dt / dt)))
     E, EV = S[:, 0].copy(), S[:, 1].copy()
     X = np.zeros((controller.X.shape[0], m))
+    XS = controller.surface.initial_state(m)
     PS = _column(controller.PS, m, joint)
     PL = _column(controller.PL, m, joint)
     rows = steps // every + 1
     TE, TEV = np.zeros((rows, m)), np.zeros((rows, m))
     tv, emax = np.zeros(m), np.zeros(m)
-    kern = compose(_build, type(controller.surface).kernel, type(controller).law).entry(_SIG)
-    kern(E, EV, X, PS, PL, float(dt), steps, float(amplitude), float(frequency), every,
+    surf = controller.surface
+    kern = compose(
+        _build, surf.kernel_function(), surf.advance_function(), controller.law_kernel()
+    ).entry(_SIG)
+    kern(E, EV, X, XS, PS, PL, float(dt), steps, float(amplitude), float(frequency), every,
          steps // 2, TE, TEV, tv, emax)  # fmt: skip
     t = np.arange(rows) * every * dt
     last = t >= t[-1] - window

@@ -18,6 +18,7 @@ registered observer, surface and law runs on the same compiled path.
 
 from __future__ import annotations
 
+import inspect
 import math
 from abc import abstractmethod
 from collections.abc import Callable
@@ -29,6 +30,8 @@ import pinocchio as pin
 from .._jit import jitable_static
 from .._math import param_matrix
 from ..errors import ConfigError, FaultError
+from ..params import BOOL, KernelLayoutError, Param, Spec, audit_rows, bind_args, kernel_names
+from ..params import num as num_type
 from .base import Controller, all_finite
 from .health.checks import (
     HB_THR,
@@ -40,6 +43,7 @@ from .health.checks import (
 from .period import FAULT, OK, PERIOD_SIG, REJECTED, no_step, pack, period_kernel
 from .saturation import FCOUNT, FLAGS, INNOV, Q_HAT, TAU, Y_USED, U
 from .surfaces.base import Surface
+from .surfaces.tracking_error import TrackingError
 
 if TYPE_CHECKING:
     from ..observers.base import Observer
@@ -48,23 +52,39 @@ if TYPE_CHECKING:
 __all__ = ["ComputedTorqueController"]
 
 
+#: the parameters every computed-torque law takes
+BASE_SPEC = Spec(
+    Param("compensation", BOOL, "subtract the observer's disturbance estimate d_hat from u", "",
+          True),
+    Param("saturate", BOOL, "clip the torque at the effort limits (with anti-windup)", "", True),
+    Param("effort_limits", num_type(0, open_lo=True, inf=True),
+          "|tau| bounds; not set: the URDF's", "N m", None, per_joint=True),
+)  # fmt: skip
+
+
 class ComputedTorqueController(Controller):
     """Base of the computed-torque laws (see the module docstring).
 
-    Subclasses define :meth:`law` (static, scalar, numba's nopython subset; the base class makes
-    it compilable), :attr:`law_state` and :meth:`law_params`.
+    Subclasses declare :attr:`spec` (their parameters, :data:`BASE_SPEC` extended: the
+    constructor takes them after ``robot, dt, observer, surface``, as keywords or in order, and
+    sets them as attributes) and the static, scalar :meth:`law` (numba's nopython subset; the
+    base class makes it compilable), which reads its constants by name (``P[R.k1, j]``,
+    ``R = spec.rows``) and returns ``(u, s)``; optionally :attr:`law_state`, :meth:`setup`
+    (derived attributes), :meth:`row_values` (rows derived from the parameters),
+    :meth:`default_surface`, and variants ``law_<name>`` chosen by :meth:`law_kernel` (a
+    compile-time choice). Every law variant's rows are checked when the class is defined
+    (:func:`~supertwist.params.audit_rows`).
 
     Args:
         robot: nominal model.
         dt: control period [s].
         observer: gives (q_hat, v_hat, d_hat); None for an oracle (``oracle=True``).
-        surface: the sliding surface.
-        compensation: subtract the observer's disturbance estimate d_hat from u.
-        saturate: clip tau at ``effort_limits`` with anti-windup.
-        effort_limits: ``|tau|`` bounds [N m]; default the URDF's.
+        surface: the sliding surface (default :meth:`default_surface`).
+        *args, **kw: the parameters of :attr:`spec` (for every law: ``compensation``,
+            ``saturate``, ``effort_limits``).
         oracle: use the plant's true velocity fed through :meth:`feed_oracle`.
         health: the health checks and the fault reaction
-            (:class:`~supertwist.control.health.checks.HealthConfig`; default: noise-free sensor,
+            (:class:`~supertwist.control.health.HealthConfig`; default: noise-free sensor,
             gravity compensation on a fault).
 
     Attributes:
@@ -78,23 +98,38 @@ class ComputedTorqueController(Controller):
 
     #: names of the rows of :attr:`X`
     law_state: ClassVar[tuple[str, ...]] = ()
+    #: the parameters (and the law's constant rows)
+    spec: ClassVar[Spec] = BASE_SPEC
+    compensation: bool
+    saturate: bool
+    effort_limits: Any
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
-        jitable_static(cls, "law")
+        for name in kernel_names(cls, "law"):
+            jitable_static(cls, name)
+        cls.__signature__ = _signature(cls)  # type: ignore[attr-defined]
+        own = [k for k in cls.__dict__ if k == "spec" or k.startswith("law")]
+        if not inspect.isabstract(cls) and own:
+            _audit(cls)
 
     def __init__(
         self,
         robot: Robot,
         dt: float,
-        observer: Observer | None,
-        surface: Surface,
-        compensation: bool = True,
-        saturate: bool = True,
-        effort_limits: Any = None,
+        observer: Observer | None = None,
+        surface: Surface | None = None,
+        *args: Any,
         oracle: bool = False,
         health: HealthConfig | None = None,
+        **kw: Any,
     ) -> None:
+        where = f"controller {self.name!r}"
+        for name, value in bind_args(self.spec, args, kw, where, robot.dof).items():
+            if self.spec[name].per_joint and value is not None:  # (n values, a copy)
+                value = np.broadcast_to(np.asarray(value, dtype=float), (robot.dof,)).copy()
+            setattr(self, name, value)
+        compensation, saturate, effort_limits = self.compensation, self.saturate, self.effort_limits
         self.uses_oracle = bool(oracle)
         self.health_config = health if health is not None else HealthConfig()
         _check_health(self.health_config)
@@ -106,16 +141,18 @@ class ComputedTorqueController(Controller):
             raise ConfigError(f"{type(self).__name__}: an oracle controller takes no observer")
         if compensation and observer is None:
             raise ConfigError("compensation needs an observer (its d_hat)")
+        surface = self.default_surface() if surface is None else surface
         if not isinstance(surface, Surface):
             raise ConfigError(f"surface must be a Surface, got {type(surface).__name__}")
         self.surface = surface
-        self.compensation = bool(compensation)
+        self.setup(robot)
         self.X = np.zeros((max(1, len(self.law_state)), robot.dof))
+        self.XS = surface.initial_state(robot.dof)
         self.PS = self.PL = np.zeros((0, robot.dof))
         self.HB = np.zeros((NHB, robot.dof))
         self._params_bound = False
         self._kn_period1 = None
-        super().__init__(robot, dt, observer, saturate, effort_limits)
+        super().__init__(robot, dt, observer, bool(saturate), effort_limits)
         self.max_gap = float(self.health_config.max_gap)
         self.gap_policy = self.health_config.gap_policy
         if observer is None and not self.uses_oracle:
@@ -123,6 +160,13 @@ class ComputedTorqueController(Controller):
                 f"{type(self).__name__} needs a velocity source: an observer, or oracle=True"
             )
         self._bind_params()
+
+    def setup(self, robot: Robot) -> None:  # noqa: B027 (an optional hook)
+        """Derive attributes from the parameters (raise ConfigError); nothing by default."""
+
+    def default_surface(self) -> Surface:
+        """The surface when none is given: the position error itself (no slope, no drift)."""
+        return TrackingError()
 
     @staticmethod
     @abstractmethod
@@ -138,8 +182,11 @@ class ComputedTorqueController(Controller):
         h: float,
         hold: bool,
         P: np.ndarray,
-    ) -> float:
-        """The acceleration u of joint ``j`` [rad/s^2] (before the d_hat compensation).
+    ) -> tuple[float, float]:
+        """(u, s): the acceleration of joint ``j`` [rad/s^2] and the sliding variable it reports.
+
+        ``u`` is before the d_hat compensation; ``s`` is recorded (usually the surface's ``s``;
+        a law with a sliding variable of its own reports that).
 
         Args:
             X: the law's state (rows :attr:`law_state`), updated in place.
@@ -152,12 +199,25 @@ class ComputedTorqueController(Controller):
             ad: desired acceleration [rad/s^2].
             h: time since the last period [s] (0 at the first update).
             hold: the torque of this joint was saturated in the last period (anti-windup).
-            P: the constants of :meth:`law_params`, (m, n).
+            P: the constants (m, n), rows :attr:`spec` ``.rows``.
         """
 
-    @abstractmethod
+    def law_kernel(self) -> Any:
+        """The scalar law the period composes (:meth:`law`, or a variant of it)."""
+        return type(self).law
+
+    def row_values(self) -> dict[str, Any]:
+        """The value of each constant row of the law; by default the parameters."""
+        return {r: getattr(self, r) for r in self.spec.row_names}
+
     def law_params(self) -> tuple[Any, ...]:
-        """The constants :meth:`law` reads, in its row order (each a number or n values)."""
+        """The law's constants in its row order (each a number or n values)."""
+        vals = self.row_values()
+        return tuple(vals[r] for r in self.spec.row_names)
+
+    def to_config(self) -> dict[str, Any]:
+        """The law's parameters as a ``[controller]`` table (from :attr:`spec`)."""
+        return self.spec.config(self)
 
     # ------------------------------------------------------------------ binding
     def _bind_params(self) -> None:
@@ -180,9 +240,9 @@ class ComputedTorqueController(Controller):
 
     def _bind_kernels(self) -> None:
         super()._bind_kernels()
-        obs = self.observer
-        step = type(obs).kernel if obs is not None else no_step
-        k = period_kernel(step, type(self.surface).kernel, type(self).law)
+        obs, surf = self.observer, self.surface
+        step = obs.step_kernel() if obs is not None else no_step
+        k = period_kernel(step, surf.kernel_function(), surf.advance_function(), self.law_kernel())
         self._kn_period = k.entry(PERIOD_SIG)
         self._kn_period1 = self._hot_path()  # (None until the parameters are bound)
 
@@ -198,22 +258,15 @@ class ComputedTorqueController(Controller):
         if not (od.angles_are_configuration and cd.angles_are_configuration):
             return None
         period, sat, aba, rnea = self._kn_period, self._kn_saturate, pin.aba, pin.rnea
-        Z, yp, ho, h, X, out, K, L = (
-            obs.Z,
-            obs.y_prev,
-            obs.dt,
-            self.dt,
-            self.X,
-            self.out,
-            self._K,
-            self._L,
-        )
+        Z, yp, ho, h, X, XS, out, K, L = (
+            obs.Z, obs.y_prev, obs.dt, self.dt, self.X, self.XS, self.out, self._K, self._L,
+        )  # fmt: skip
         om, odata, cm, cdata = od.model, od.data, cd.model, cd.data
         tau, u, v, yu = out[TAU], out[U], Z[obs.VELOCITY], out[Y_USED]
 
         def period1(y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray) -> Any:
             code = period(
-                Z, yp, aba(om, odata, yp, v, tau), ho, True, y, qd, vd, ad, h, X, out, K, L
+                Z, yp, aba(om, odata, yp, v, tau), ho, True, y, qd, vd, ad, h, X, XS, out, K, L
             )
             if code == OK:
                 t = rnea(cm, cdata, yu, v, u)
@@ -225,6 +278,7 @@ class ComputedTorqueController(Controller):
 
     def _reset_states(self, y0: np.ndarray) -> None:
         self.X[:] = 0.0
+        self.XS[:] = self.surface.initial_state(self.n)
         _check_health(self.health_config)
         self.max_gap = float(self.health_config.max_gap)
         self.gap_policy = self.health_config.gap_policy
@@ -259,12 +313,12 @@ class ComputedTorqueController(Controller):
         self, steps: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
     ) -> int:
         """A first update, a missed sample, an oracle or a non-fusable observer: the kernel code."""
-        obs, out, K, L, X = self.observer, self.out, self._K, self._L, self.X
+        obs, out, K, L, X, XS = self.observer, self.out, self._K, self._L, self.X, self.XS
         h = steps * self.dt
         if obs is None:
             Z = self.Z_oracle
             self._oracle_velocity()
-            code = self._kn_period(Z, Z[0], Z[2], 0.0, False, y, qd, vd, ad, h, X, out, K, L)
+            code = self._kn_period(Z, Z[0], Z[2], 0.0, False, y, qd, vd, ad, h, X, XS, out, K, L)
             if code != REJECTED:
                 Z[0] = y
                 out[Q_HAT] = y
@@ -280,7 +334,9 @@ class ComputedTorqueController(Controller):
                 obs.advance(y, out[TAU], steps)
             f0 = obs.y_prev  # (not read)
         return int(
-            self._kn_period(obs.Z, obs.y_prev, f0, obs.dt, fused, y, qd, vd, ad, h, X, out, K, L)
+            self._kn_period(
+                obs.Z, obs.y_prev, f0, obs.dt, fused, y, qd, vd, ad, h, X, XS, out, K, L
+            )
         )
 
     # ------------------------------------------------------------------ health
@@ -361,3 +417,52 @@ def _check_health(cfg: HealthConfig) -> None:
         raise ConfigError(f"health threshold_factor must be > 0, got {cfg.threshold_factor}")
     if int(cfg.fault_periods) < 1:
         raise ConfigError(f"health fault_periods must be >= 1, got {cfg.fault_periods}")
+
+
+def _signature(cls: type[ComputedTorqueController]) -> inspect.Signature:
+    """(robot, dt, observer=None, surface=None, <the spec's parameters>, oracle, health)."""
+    P = inspect.Parameter
+    lead = [P("robot", P.POSITIONAL_OR_KEYWORD), P("dt", P.POSITIONAL_OR_KEYWORD),
+            P("observer", P.POSITIONAL_OR_KEYWORD, default=None),
+            P("surface", P.POSITIONAL_OR_KEYWORD, default=None)]  # fmt: skip
+    own = [
+        P(p.name, P.POSITIONAL_OR_KEYWORD, default=P.empty if p.required else p.default)
+        for p in cls.spec
+    ]
+    tail = [P("oracle", P.KEYWORD_ONLY, default=False), P("health", P.KEYWORD_ONLY, default=None)]
+    return inspect.Signature(lead + own + tail)
+
+
+#: sample inputs of the law audit: (e, ev, s, ds, drift, ad, h, hold)
+_AUDIT = [
+    (e, ev, s, 0.3, 0.2, 0.1, h, hold)
+    for e, ev, s in ((0.0, 0.0, 0.0), (0.1, -0.2, 0.05), (-0.3, 1e-3, -0.1))
+    for h in (0.0, 1e-3)
+    for hold in (False, True)
+]
+
+
+def _audit(cls: type[ComputedTorqueController]) -> None:
+    """Each law variant reads declared rows and state only, returns (u, s); all rows are read."""
+    names = kernel_names(cls, "law")
+    who = f"controller {cls.__name__}"
+    X = np.zeros((max(1, len(cls.law_state)), 1))
+    m = len(_AUDIT)
+
+    def call(P: Any, i: int) -> None:
+        e, ev, s, ds, drift, ad, h, hold = (
+            x if isinstance(x, bool) else np.float64(x) for x in _AUDIT[i % m]
+        )
+        try:
+            out = getattr(cls, names[i // m])(X, 0, e, ev, s, ds, drift, ad, h, hold, P)
+        except IndexError:
+            raise KernelLayoutError(
+                f"{who}: {names[i // m]} reads a state row beyond its law_state {cls.law_state}"
+            ) from None
+        if not (isinstance(out, tuple) and len(out) == 2):
+            raise KernelLayoutError(
+                f"{who}: {names[i // m]} must return (u, s), the acceleration and the sliding "
+                f"variable it reports; got {out!r}"
+            )
+
+    audit_rows(who, cls.spec.row_names, call, m * len(names))

@@ -40,7 +40,7 @@ __all__ = ["FAULT", "OK", "PERIOD_SIG", "REJECTED", "no_step", "pack", "period_k
 PERIOD_SIG = (
     "(float64[:, ::1], float64[::1], float64[:], float64, boolean, float64[:], float64[:],"
     " float64[:], float64[:], float64, float64[:, ::1], float64[:, ::1], float64[:, ::1],"
-    " int64[::1])"
+    " float64[:, ::1], int64[::1])"
 )
 
 #: entries of the layout vector L of the period kernel: the observer's position, velocity and
@@ -141,7 +141,7 @@ def pack(
     return K, L
 
 
-def _build_period(obs_step: Any, surface: Any, law: Any) -> Any:
+def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
     def period(
         Z: np.ndarray,
         y_prev: np.ndarray,
@@ -154,6 +154,7 @@ def _build_period(obs_step: Any, surface: Any, law: Any) -> Any:
         ad: np.ndarray,
         h: float,
         X: np.ndarray,
+        XS: np.ndarray,
         out: np.ndarray,
         K: np.ndarray,
         L: np.ndarray,
@@ -162,7 +163,8 @@ def _build_period(obs_step: Any, surface: Any, law: Any) -> Any:
 
         ``Z, y_prev``: the observer's state and previous sample; ``f0``: the nominal forward
         dynamics; ``ho``, ``h``: the observer's step and the time since the last period; ``X``:
-        the law's state; ``out``: the output rows; ``K``, ``L``: the constants and their layout
+        the law's state; ``XS``: the surface's state; ``out``: the output rows; ``K``, ``L``:
+        the constants and their layout
         (:func:`pack`). Returns REJECTED (a non-finite input; nothing changed), OK, or FAULT
         (some joint has had a fault flag for nfault periods).
         """
@@ -189,20 +191,21 @@ def _build_period(obs_step: Any, surface: Any, law: Any) -> Any:
                 y_prev[j] = yj
             e = yj - qd[j]
             ev = Z[vrow, j] - vd[j]
-            s, ds, drift = surface(e, ev, PS, j)
+            advance(e, ev, PS, j, XS, h)
+            s, ds, drift = surface(e, ev, PS, j, XS)
             g = HB[HB_GUARD, j]
             if out[HOLD, j] != 0.0:
                 flags |= SATURATED
             in_fault = out[FCOUNT, j] >= nfault
             hold = out[HOLD, j] != 0.0 or (g > 0.0 and abs(e) > g) or in_fault
-            u = law(X, j, e, ev, s, ds, drift, ad[j], h, hold, PL)
+            u, s_law = law(X, j, e, ev, s, ds, drift, ad[j], h, hold, PL)
             for r in range(nclamp):
                 X[r, j], c = _clamp(X[r, j], HB[HB_W, j])
                 if c:
                     flags |= W_CLAMPED
             if comp:
                 u = u - Z[drow, j]
-            out[S, j] = s
+            out[S, j] = s_law
             out[U, j] = u
             out[Y_USED, j] = yj
             out[FLAGS, j] = flags
@@ -216,6 +219,6 @@ def _build_period(obs_step: Any, surface: Any, law: Any) -> Any:
     return period
 
 
-def period_kernel(obs_step: Any, surface: Any, law: Any) -> Kernel:
-    """The period kernel of an observer step, a surface and a law (scalar functions)."""
-    return compose(_build_period, obs_step, surface, law)
+def period_kernel(obs_step: Any, surface: Any, advance: Any, law: Any) -> Kernel:
+    """The period kernel of an observer step, a surface (and its state update), and a law."""
+    return compose(_build_period, obs_step, surface, advance, law)

@@ -11,13 +11,14 @@ import dataclasses
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
+from ..params import Spec
 from ..registry import Registry
 
 if TYPE_CHECKING:
     from ..robot import Robot
     from .base import Controller
 
-__all__ = ["CONTROLLERS", "Factory", "make_controller", "register_controller"]
+__all__ = ["CONTROLLERS", "Factory", "controller_spec", "make_controller", "register_controller"]
 
 #: ``factory(robot, dt, config) -> Controller``
 Factory = Callable[["Robot", float, dict[str, Any]], "Controller"]
@@ -26,9 +27,31 @@ Factory = Callable[["Robot", float, dict[str, Any]], "Controller"]
 CONTROLLERS: Registry[Factory] = Registry("controller")
 
 
-def register_controller(name: str, description: str) -> Callable[[Factory], Factory]:
-    """Decorator that registers a controller factory under ``name`` (``CONTROLLERS.register``)."""
-    return CONTROLLERS.register(name, description)
+def register_controller(
+    name: str, description: str, spec: Spec | None = None, auto: Any = None
+) -> Callable[[Factory], Factory]:
+    """Decorator that registers a controller factory under ``name`` (``CONTROLLERS.register``).
+
+    Args:
+        name: the registered name (``controller_type``, ``--controllers``).
+        description: one line.
+        spec: the keys of its ``[controller]`` table (the scenario schema types them, the docs
+            list them); None: the table's keys are left to the factory.
+        auto: the rule ``auto(name, table, ctx)`` that derives its ``"auto"`` parameters
+            (e.g. ``NTSTController.auto``), if any.
+    """
+
+    def deco(fn: Factory) -> Factory:
+        fn.spec = spec  # type: ignore[attr-defined]
+        fn.auto = auto  # type: ignore[attr-defined]
+        return CONTROLLERS.register(name, description)(fn)
+
+    return deco
+
+
+def controller_spec(name: str) -> Spec | None:
+    """The declared ``[controller]`` keys of the registered controller ``name`` (or None)."""
+    return getattr(CONTROLLERS.get(name), "spec", None)
 
 
 def make_controller(name: str, robot: Robot, dt: float, config: dict[str, Any]) -> Controller:

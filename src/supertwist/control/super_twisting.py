@@ -21,7 +21,14 @@ from .._jit import jitable, kernel
 from .._math import sgn
 from ..errors import ConfigError
 
-__all__ = ["SuperTwisting", "stc_gains", "stc_implicit_step", "stc_step"]
+__all__ = [
+    "SuperTwisting",
+    "stc_explicit",
+    "stc_gains",
+    "stc_implicit",
+    "stc_implicit_step",
+    "stc_step",
+]
 
 
 def stc_gains(C: float) -> tuple[float, float]:
@@ -128,6 +135,34 @@ def stc_implicit_step(
     if m == 0.0:
         return w, w
     return -k1 * _abs_pow(m, rho) * sgn(r) + w, w
+
+
+@jitable
+def stc_explicit(
+    s: float, r: float, w: float, k1: float, k2: float, rho: float, h: float, g: float, hold: bool
+) -> tuple[float, float]:
+    """The super-twisting step a law composes, explicit: :func:`stc_step` on ``s``.
+
+    ``r`` (the prediction of ``s`` at the period's end) and ``g`` (the input gain) are the
+    implicit step's; the explicit one ignores them. A law is written once around this
+    signature and composed with :func:`stc_explicit` or :func:`stc_implicit` at compile time.
+
+    Returns:
+        (v, the new w).
+    """
+    return stc_step(s, w, k1, k2, rho, h, hold)
+
+
+@jitable
+def stc_implicit(
+    s: float, r: float, w: float, k1: float, k2: float, rho: float, h: float, g: float, hold: bool
+) -> tuple[float, float]:
+    """The super-twisting step a law composes, implicit: :func:`stc_implicit_step` on ``r``.
+
+    Returns:
+        (v, the new w).
+    """
+    return stc_implicit_step(r, w, k1, k2, rho, h, g, hold)
 
 
 @kernel

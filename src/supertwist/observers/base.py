@@ -13,6 +13,7 @@ estimate the state at t_k, the time of ``y_k``; ``y_k`` enters at the next updat
 
 from __future__ import annotations
 
+import inspect
 from abc import ABC, abstractmethod
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -22,6 +23,7 @@ from .._jit import Kernel, compose, jitable_static
 from .._math import param_matrix
 from ..dynamics import Dynamics
 from ..errors import ConfigError
+from ..params import KernelLayoutError, Spec, audit_rows, bind_args, kernel_names, signature
 from ..registry import Registry
 
 if TYPE_CHECKING:
@@ -39,14 +41,23 @@ UPDATE_SIG = "(float64[:, ::1], float64[:, ::1], float64, float64[::1], float64[
 class Observer(ABC):
     """Estimates (q_hat, v_hat, d_hat) from position measurements, one update per period.
 
-    Subclasses define :attr:`state`, the row indices :attr:`POSITION`, :attr:`VELOCITY` and
-    :attr:`DISTURBANCE` of the estimates in it, :meth:`kernel` (static, scalar, numba's nopython
-    subset; the base class makes it compilable) and :meth:`params`; register them in
+    Subclasses declare :attr:`spec` (their parameters: the constructor takes them after
+    ``robot, dt``, as keywords or in order, and sets them as attributes), :attr:`state`, the row
+    indices :attr:`POSITION`, :attr:`VELOCITY` and :attr:`DISTURBANCE` of the estimates in it,
+    and :meth:`kernel` (static, scalar, numba's nopython subset; the base class makes it
+    compilable), which reads its constants by name (``P[R.a1, j]``, ``R = spec.rows``).
+    Optionally :meth:`setup` (derived attributes, after the parameters are set),
+    :meth:`row_values` (rows derived from the parameters) and variants ``kernel_<name>`` chosen
+    by :meth:`step_kernel` (a compile-time choice, e.g. the discretisation). Register them in
     :data:`OBSERVERS` to make them available from TOML and the command line.
+
+    Every kernel's rows are checked when the class is defined: it must read each declared row
+    and no other (:func:`~supertwist.params.audit_rows`).
 
     Args:
         robot: nominal model M0, C0, G0.
         dt: update period [s].
+        *args, **kw: the parameters of :attr:`spec`.
 
     Attributes:
         Z: the state, rows :attr:`state` (updated in place).
@@ -56,6 +67,8 @@ class Observer(ABC):
     """
 
     kind: ClassVar[str] = ""
+    #: the parameters (and the kernel's constant rows)
+    spec: ClassVar[Spec] = Spec()
     #: names of the rows of :attr:`Z`
     state: ClassVar[tuple[str, ...]] = ("z0", "z1", "z2")
     POSITION: ClassVar[int] = 0
@@ -69,11 +82,20 @@ class Observer(ABC):
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
-        jitable_static(cls, "kernel")
+        for name in kernel_names(cls, "kernel"):
+            jitable_static(cls, name)
+        cls.__signature__ = signature(cls.spec, ("robot", "dt"))  # type: ignore[attr-defined]
+        own = [k for k in cls.__dict__ if k == "spec" or k.startswith("kernel")]
+        if not inspect.isabstract(cls) and own:
+            _audit(cls)
 
-    def __init__(self, robot: Robot, dt: float) -> None:
+    def __init__(self, robot: Robot, dt: float, *args: Any, **kw: Any) -> None:
         if not (np.isfinite(dt) and dt > 0):
             raise ConfigError(f"observer period dt must be > 0 [s], got {dt}")
+        where = f"observer {self.kind!r}"
+        for name, value in bind_args(self.spec, args, kw, where, robot.dof).items():
+            setattr(self, name, value)
+        self.setup()
         self.robot = robot
         self.dt = float(dt)
         self.n = robot.dof
@@ -84,15 +106,25 @@ class Observer(ABC):
         self._f0_zero = np.zeros(self.n)
         self._bind()
 
+    def setup(self) -> None:  # noqa: B027 (an optional hook)
+        """Derive attributes from the parameters (raise ConfigError); nothing by default."""
+
     def _bind(self) -> None:
         """(Re)build the constants and the compiled update (after init, unpickling, new gains)."""
         self.P = param_matrix(self.params(), self.n)
         self._kn_update = self.update_kernel().entry(UPDATE_SIG)
 
-    @classmethod
-    def update_kernel(cls) -> Kernel:
+    def step_kernel(self) -> Any:
+        """The scalar step the controllers compose (:meth:`kernel`, or a variant of it)."""
+        return type(self).kernel
+
+    def update_kernel(self) -> Kernel:
         """The kernel that advances every joint by one step: ``(Z, P, h, y, f0)``."""
-        return compose(_build_update, cls.kernel)
+        return compose(_build_update, self.step_kernel())
+
+    def row_values(self) -> dict[str, Any]:
+        """The value of each constant row (a number or n values); by default the parameters."""
+        return {r: getattr(self, r) for r in self.spec.row_names}
 
     @staticmethod
     @abstractmethod
@@ -114,9 +146,10 @@ class Observer(ABC):
             h: the step [s].
         """
 
-    @abstractmethod
     def params(self) -> tuple[Any, ...]:
-        """The constants :meth:`kernel` reads, in its row order (each a number or n values)."""
+        """The constants in the kernel's row order (each a number or n values)."""
+        vals = self.row_values()
+        return tuple(vals[r] for r in self.spec.row_names)
 
     # ------------------------------------------------------------------ interface
     def reset(self, y0: np.ndarray, v0: np.ndarray | None = None) -> None:
@@ -188,8 +221,8 @@ class Observer(ABC):
         return self.Z[self.DISTURBANCE].copy()
 
     def to_config(self) -> dict[str, Any]:
-        """The TOML table that rebuilds this observer (override in subclasses with options)."""
-        return {"type": self.kind}
+        """The TOML table that rebuilds this observer (its parameters, from :attr:`spec`)."""
+        return {"type": self.kind, **self.spec.config(self)}
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
@@ -199,6 +232,29 @@ class Observer(ABC):
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
         self._kn_update = self.update_kernel().entry(UPDATE_SIG)
+
+
+def _audit(cls: type[Observer]) -> None:
+    """The kernel variants read only declared rows and state, and every row is read by one.
+
+    (A variant may leave a row to another: the filtering differentiator of order 1 does not
+    read the second filter gain.)
+    """
+    ys = [0.0, 1e-3, -2e-4]
+    names = kernel_names(cls, "kernel")
+    who = f"observer {cls.__name__}"
+    Z = np.full((len(cls.state), 1), 1e-3)
+
+    def call(P: Any, i: int) -> None:
+        fn, y = getattr(cls, names[i // 3]), np.float64(ys[i % 3])
+        try:
+            fn(Z, 0, y, y + np.float64(1e-4), np.float64(0.1), P, np.float64(1e-3))
+        except IndexError:
+            raise KernelLayoutError(
+                f"{who}: {names[i // 3]} reads a state row beyond its declared state {cls.state}"
+            ) from None
+
+    audit_rows(who, cls.spec.row_names, call, 3 * len(names))
 
 
 def _build_update(step: Any) -> Any:

@@ -13,19 +13,15 @@ Gains (a1, a2, a3) from a bound L: :func:`~supertwist.observers.gains.hosm_gains
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any
 
 import numpy as np
 
 from .._jit import jitable
 from .._math import sgn
-from ..errors import ConfigError
+from ..params import Param, Spec, list_of, literal, num
 from .base import Observer
 from .gains import STANDARD_LAMBDAS, hosm_gains
-
-if TYPE_CHECKING:
-    from ..robot import Robot
 
 __all__ = ["SecondOrderDifferentiator"]
 
@@ -65,6 +61,23 @@ def _implicit_step(
     Z[2, j] = z2n
 
 
+#: the parameters of the second-order differentiators (``hosm``, ``levant``)
+SPEC = Spec(
+    Param("L", num(0, open_lo=True), "the bound of the standard gains: |d'| for the HOSM "
+          "observer, |q'''| for Levant's", "rad/s^3", 10.0, per_joint=True, auto=True),
+    Param("gains", literal("standard", "paper-printed") | list_of(num(0, open_lo=True), 3),
+          "'standard' (from L and lambdas), 'paper-printed', or explicit [a1, a2, a3]", "",
+          "standard"),
+    Param("lambdas", list_of(num(0, open_lo=True), 3), "(l1, l2, l3) of the standard gains",
+          "", list(STANDARD_LAMBDAS)),
+    Param("discretization", literal("explicit", "implicit"),
+          "explicit Euler from the previous sample, or implicit Euler at the new one", "",
+          "explicit"),
+    rows=("a1", "a2", "a3"),
+)  # fmt: skip
+R = SPEC.rows
+
+
 class SecondOrderDifferentiator(Observer):
     """Base of the observers built on the second-order differentiator (gains a1, a2, a3).
 
@@ -78,67 +91,69 @@ class SecondOrderDifferentiator(Observer):
         discretization: ``"explicit"`` Euler from the previous sample (the default), or
             ``"implicit"`` Euler at the new sample (the sign terms solved exactly: a scalar
             monotone equation per joint; no numerical chattering on a constant signal;
-            Brogliato, Polyakov & Efimov 2020, Carvajal-Rubio et al. 2021).
+            Brogliato, Polyakov & Efimov 2020, Carvajal-Rubio et al. 2021). A compile-time
+            choice: each has its own kernel.
     """
 
-    def __init__(
-        self,
-        robot: Robot,
-        dt: float,
-        L: float | Sequence[float] | None = 10.0,
-        gains: Literal["standard", "paper-printed"] | Sequence[float] = "standard",
-        lambdas: Sequence[float] = STANDARD_LAMBDAS,
-        discretization: Literal["explicit", "implicit"] = "explicit",
-    ) -> None:
-        if discretization not in ("explicit", "implicit"):
-            raise ConfigError(
-                f"observer discretization must be 'explicit' or 'implicit', got {discretization!r}"
-            )
-        self.discretization = discretization
-        self.gains = gains
-        self.lambdas = tuple(lambdas)
-        if L is not None and not np.isscalar(L):
-            Ls = np.asarray(L, dtype=float).reshape(-1)
-            if Ls.size != robot.dof:
-                raise ConfigError(f"observer L has {Ls.size} values; the robot has {robot.dof}")
-            per = [hosm_gains(float(x), gains, lambdas) for x in Ls]
-            self.L: float | list[float] | None = [float(x) for x in Ls]
+    spec = SPEC
+    L: float | list[float]
+    gains: Any
+    lambdas: list[float]
+    discretization: str
+    a1: Any
+    a2: Any
+    a3: Any
+
+    def setup(self) -> None:
+        """The gains (a1, a2, a3) from L, gains and lambdas."""
+        if isinstance(self.L, list):
+            per = [hosm_gains(float(x), self.gains, self.lambdas) for x in self.L]
             self.a1, self.a2, self.a3 = (np.array([g[i] for g in per]) for i in range(3))
         else:
-            self.L = None if L is None else float(L)  # type: ignore[arg-type]
-            self.a1, self.a2, self.a3 = hosm_gains(self.L, gains, lambdas)  # type: ignore[assignment]
-        super().__init__(robot, dt)
+            self.a1, self.a2, self.a3 = hosm_gains(float(self.L), self.gains, self.lambdas)
 
     @staticmethod
     def kernel(
         Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray, h: float
     ) -> None:
-        """One step of joint j; P rows: a1, a2, a3, scheme (0 explicit, 1 implicit)."""
-        if P[3, j] == 0.0:
-            z0, z1, z2 = Z[0, j], Z[1, j], Z[2, j]
-            eps = y - z0
-            sg = sgn(eps)
-            c = np.cbrt(abs(eps))
-            Z[0, j] = z0 + h * (z1 + P[0, j] * c * c * sg)
-            Z[1, j] = z1 + h * (z2 + P[1, j] * c * sg + f0)
-            Z[2, j] = z2 + h * (P[2, j] * sg)
-        else:
-            _implicit_step(Z, j, y1, f0, P[0, j], P[1, j], P[2, j], h)
+        """One explicit Euler step of joint j from the previous sample y."""
+        z0, z1, z2 = Z[0, j], Z[1, j], Z[2, j]
+        eps = y - z0
+        sg = sgn(eps)
+        c = np.cbrt(abs(eps))
+        Z[0, j] = z0 + h * (z1 + P[R.a1, j] * c * c * sg)
+        Z[1, j] = z1 + h * (z2 + P[R.a2, j] * c * sg + f0)
+        Z[2, j] = z2 + h * (P[R.a3, j] * sg)
 
-    def params(self) -> tuple[Any, ...]:  # noqa: D102
-        return (self.a1, self.a2, self.a3, 1.0 if self.discretization == "implicit" else 0.0)
+    @staticmethod
+    def kernel_implicit(
+        Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray, h: float
+    ) -> None:
+        """One implicit Euler step of joint j at the new sample y1."""
+        _implicit_step(Z, j, y1, f0, P[R.a1, j], P[R.a2, j], P[R.a3, j], h)
+
+    def step_kernel(self) -> Any:  # noqa: D102
+        t = type(self)
+        return t.kernel_implicit if self.discretization == "implicit" else t.kernel
 
     def precision(self, h: float) -> np.ndarray:
         """``a3 h^3`` per joint: the order of ``|z0 - q|`` with sampling h (Levant 2003)."""
         return np.broadcast_to(np.asarray(self.a3, dtype=float) * h**3, (self.n,)).copy()
 
     def to_config(self) -> dict[str, Any]:  # noqa: D102
-        gains: Any = self.gains if isinstance(self.gains, str) else list(self.gains)
-        out: dict[str, Any] = {"type": self.kind, "gains": gains}
-        if self.L is not None:
-            out["L"] = self.L if isinstance(self.L, float) else list(self.L)
-        if self.lambdas != STANDARD_LAMBDAS:
-            out["lambdas"] = list(self.lambdas)
-        if self.discretization != "explicit":
-            out["discretization"] = self.discretization
+        out = super().to_config()
+        if out.get("lambdas") == list(STANDARD_LAMBDAS):
+            del out["lambdas"]
+        if out.get("discretization") == "explicit":
+            del out["discretization"]
         return out
+
+    @classmethod
+    def auto(cls, name: str, table: dict[str, Any], ctx: Any) -> Any:
+        """``L = "auto"``: the derived bound.
+
+        One for all joints (the largest), or one per joint with ``[gains]
+        per_joint_observer = true`` (a wrist's bound no longer sets the shoulder's gains).
+        """
+        g = ctx.derived
+        return [float(c) for c in g.C] if ctx.per_joint_observer else float(g.L)

@@ -39,16 +39,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
+from .._jit import jitable
 from .._math import sgn
 from ..errors import ConfigError
+from ..params import Param, Spec, integer, list_of, num
 from .base import OBSERVERS, Observer
-
-if TYPE_CHECKING:
-    from ..robot import Robot
 
 __all__ = ["FILTERING_LAMBDAS", "FilteringDifferentiator", "filtering_gains"]
 
@@ -89,6 +88,29 @@ def filtering_gains(
     return (k[0], k[1], k[2], k[3], k[4])
 
 
+@jitable
+def _z_chain(
+    Z: np.ndarray, j: int, z0: float, z1: float, z2: float, f0: float, sg: float, p1: float,
+    p2: float, kz0: float, kz1: float, kz2: float, h: float,
+) -> None:  # fmt: skip
+    """The z rows of one step: the Taylor terms of the chain and the corrections by ``w1``."""
+    acc = z2 + f0
+    Z[0, j] = z0 + h * (-kz0 * p2 * sg + z1) + 0.5 * h * h * acc
+    Z[1, j] = z1 + h * (-kz1 * p1 * sg + acc)
+    Z[2, j] = z2 - h * kz2 * sg
+
+
+SPEC = Spec(
+    Param("L", num(0, open_lo=True), "bound on |d'|", "rad/s^3", 10.0, per_joint=True,
+          auto=True),
+    Param("filtering", integer(1, 2), "the filtering order nf", "", 1),
+    Param("lambdas", list_of(num(0, open_lo=True)), "(l0, ..., l_(2 + nf)); not set: the "
+          "paper's gains of the order", "", None),
+    rows=("k_w1", "k_w2", "k_z0", "k_z1", "k_z2"),
+)  # fmt: skip
+R = SPEC.rows
+
+
 @OBSERVERS.register("filtering", "Levant's filtering differentiator with the model injected")
 class FilteringDifferentiator(Observer):
     """Levant & Livne's filtering differentiator, second order, with the nominal model injected.
@@ -96,7 +118,8 @@ class FilteringDifferentiator(Observer):
     The equations are in the module docstring (:mod:`supertwist.observers.filtering`); rows
     ``z0, z1, z2`` estimate ``(q, q', d)`` as for :class:`~supertwist.HOSMObserver`, so a
     controller compensates ``d_hat = z2`` the same way; ``w1, w2`` are the filter's iterated
-    integrals of ``z0 - y`` (``w2`` unused for filtering order 1). One ABA per step.
+    integrals of ``z0 - y`` (``w2`` unused for filtering order 1). One ABA per step. The
+    filtering order is a compile-time choice (each order has its own kernel).
 
     Args:
         robot: nominal model M0, C0, G0.
@@ -106,59 +129,56 @@ class FilteringDifferentiator(Observer):
         lambdas: (l0, ..., l_(2 + nf)); default the paper's (:data:`FILTERING_LAMBDAS`).
     """
 
+    spec = SPEC
     state: ClassVar[tuple[str, ...]] = ("z0", "z1", "z2", "w1", "w2")
+    L: float | list[float]
+    filtering: int
+    lambdas: list[float] | None
 
-    def __init__(
-        self,
-        robot: Robot,
-        dt: float,
-        L: float | Sequence[float] = 10.0,
-        filtering: int = 1,
-        lambdas: Sequence[float] | None = None,
-    ) -> None:
-        if isinstance(filtering, bool) or filtering not in FILTERING_LAMBDAS:
-            raise ConfigError(f"observer filtering order must be 1 or 2, got {filtering!r}")
-        self.filtering = int(filtering)
-        self.lambdas = None if lambdas is None else tuple(float(x) for x in lambdas)
-        Ls = np.asarray(L, dtype=float).reshape(-1)
-        if Ls.size not in (1, robot.dof):
-            raise ConfigError(f"observer L has {Ls.size} values; the robot has {robot.dof}")
-        self.L: float | list[float] = float(Ls[0]) if np.ndim(L) == 0 else [float(x) for x in Ls]
+    def setup(self) -> None:
+        """The gains of each equation from L, the order and the lambdas."""
+        Ls = self.L if isinstance(self.L, list) else [self.L]
         per = [filtering_gains(float(x), self.filtering, self.lambdas) for x in Ls]
         self.gains = np.array(per).T  # (5, n or 1)
-        super().__init__(robot, dt)
+
+    def row_values(self) -> dict[str, Any]:  # noqa: D102
+        return dict(zip(self.spec.row_names, self.gains, strict=True))
 
     @staticmethod
     def kernel(
         Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray, h: float
     ) -> None:
-        """One step of joint j; P rows: k_w1, k_w2, k_z0, k_z1, k_z2, the filtering order."""
+        """One step of joint j, filtering order 1 (powers 3/4, 2/4, 1/4 of ``|w1|``)."""
+        z0, z1, z2, w1 = Z[0, j], Z[1, j], Z[2, j], Z[3, j]
+        sg, a = sgn(w1), abs(w1)
+        p1 = math.sqrt(math.sqrt(a))
+        p2 = p1 * p1
+        Z[3, j] = w1 + h * (-P[R.k_w1, j] * p2 * p1 * sg + z0 - y)
+        _z_chain(Z, j, z0, z1, z2, f0, sg, p1, p2, P[R.k_z0, j], P[R.k_z1, j], P[R.k_z2, j], h)
+
+    @staticmethod
+    def kernel_order2(
+        Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray, h: float
+    ) -> None:
+        """One step of joint j, filtering order 2 (powers 4/5, 3/5, 2/5, 1/5 of ``|w1|``)."""
         z0, z1, z2, w1, w2 = Z[0, j], Z[1, j], Z[2, j], Z[3, j], Z[4, j]
         sg, a = sgn(w1), abs(w1)
-        if P[5, j] == 1.0:  # powers 3/4, 2/4, 1/4 of |w1|
-            p1 = math.sqrt(math.sqrt(a))
-            p2 = p1 * p1
-            Z[3, j] = w1 + h * (-P[0, j] * p2 * p1 * sg + z0 - y)
-        else:  # powers 4/5, 3/5, 2/5, 1/5
-            p1 = a**0.2
-            p2 = p1 * p1
-            Z[3, j] = w1 + h * (-P[0, j] * p2 * p2 * sg + w2)
-            Z[4, j] = w2 + h * (-P[1, j] * p2 * p1 * sg + z0 - y)
-        acc = z2 + f0
-        Z[0, j] = z0 + h * (-P[2, j] * p2 * sg + z1) + 0.5 * h * h * acc
-        Z[1, j] = z1 + h * (-P[3, j] * p1 * sg + acc)
-        Z[2, j] = z2 - h * P[4, j] * sg
+        p1 = a**0.2
+        p2 = p1 * p1
+        Z[3, j] = w1 + h * (-P[R.k_w1, j] * p2 * p2 * sg + w2)
+        Z[4, j] = w2 + h * (-P[R.k_w2, j] * p2 * p1 * sg + z0 - y)
+        _z_chain(Z, j, z0, z1, z2, f0, sg, p1, p2, P[R.k_z0, j], P[R.k_z1, j], P[R.k_z2, j], h)
 
-    def params(self) -> tuple[Any, ...]:  # noqa: D102
-        g = self.gains
-        return (g[0], g[1], g[2], g[3], g[4], float(self.filtering))
+    def step_kernel(self) -> Any:  # noqa: D102
+        t = type(self)
+        return t.kernel_order2 if self.filtering == 2 else t.kernel
 
     def precision(self, h: float) -> np.ndarray:
         """``l0 L h^3`` per joint: the order of ``|z0 - q|`` with sampling h (Levant & Livne)."""
         return np.broadcast_to(self.gains[4] * h**3, (self.n,)).copy()
 
-    def to_config(self) -> dict[str, Any]:  # noqa: D102
-        out: dict[str, Any] = {"type": self.kind, "L": self.L, "filtering": self.filtering}
-        if self.lambdas is not None:
-            out["lambdas"] = list(self.lambdas)
-        return out
+    @classmethod
+    def auto(cls, name: str, table: dict[str, Any], ctx: Any) -> Any:
+        """``L = "auto"``: the derived bound, as for the HOSM observer."""
+        g = ctx.derived
+        return [float(c) for c in g.C] if ctx.per_joint_observer else float(g.L)

@@ -19,15 +19,16 @@ import tomli_w
 
 from ..control.base import Controller
 from ..control.gains import needs_auto, resolve_auto_gains
-from ..control.laws.baselines import BASELINE_DEFAULTS
-from ..control.registry import make_controller
+from ..control.registry import CONTROLLERS, controller_spec, make_controller
+from ..control.surfaces import SURFACES
 from ..errors import ConfigError, MissingMeshWarning
+from ..observers import OBSERVERS
 from ..robot import Robot, load_robot
 from ..sim.disturbances import DisturbanceFn, disturbance_from_config
 from ..sim.result import available_memory
 from ..sim.sensor import Sensor
 from ..sim.trajectories import Trajectory, trajectory_from_config
-from .config import INITIAL_KEYS, PLANT_KEYS, ROBOT_KEYS, TOP_KEYS, check_table, load_config
+from .config import load_config
 from .schema import validate_config
 
 __all__ = ["Scenario", "build_scenario", "load_scenario", "memory_estimate"]
@@ -178,12 +179,11 @@ def build_scenario(
             not fit in memory.
     """
     cfg = copy.deepcopy(cfg)
-    validate_config(cfg, BASELINE_DEFAULTS)
-    check_table(cfg, TOP_KEYS, "scenario")
+    validate_config(cfg)
     robot, spec = _nominal_robot(cfg, label, robot_cache)
     n = robot.dof
     plant, plant_cfg = _plant(robot, cfg)
-    init = check_table(cfg.get("initial", {}), INITIAL_KEYS, "initial")
+    init = dict(cfg.get("initial", {}))
     if "trajectory" not in cfg:
         raise ConfigError(f"{label}: [trajectory] is missing")
     traj = trajectory_from_config(cfg["trajectory"], n)
@@ -192,8 +192,7 @@ def build_scenario(
     if isinstance(dist_cfg, dict):
         dist_cfg = [dist_cfg]
     dist = disturbance_from_config(dist_cfg, n)
-    sensor_cfg = check_table(cfg.get("sensor", {}), {"noise_std", "resolution", "seed"}, "sensor")
-    sensor = Sensor(**sensor_cfg)
+    sensor = Sensor(**cfg.get("sensor", {}))
     duration, dt, sub = _timing(cfg)
     record_every = int(cfg.get("record_every", 1))
     check_memory(int(round(duration / dt)), n, record_every)
@@ -216,9 +215,7 @@ def build_scenario(
         "trajectory": traj.to_config(),
         "disturbances": [t.to_config() for t in dist.terms],
         "sensor": sensor.to_config(),
-        "observer": cfg.get("observer", {}),
-        "surface": cfg.get("surface", {}),
-        "controller": cfg.get("controller", {}),
+        **resolved_components(cfg),
     }
     if "gains" in cfg:
         resolved["gains"] = cfg["gains"]
@@ -247,7 +244,7 @@ def _nominal_robot(
     cfg: dict[str, Any], label: str, cache: dict[Any, Robot] | None = None
 ) -> tuple[Robot, dict[str, Any]]:
     """The nominal robot of the ``[robot]`` table, and that table with its defaults."""
-    robot_cfg = check_table(cfg.get("robot", {}), ROBOT_KEYS, "robot")
+    robot_cfg = dict(cfg.get("robot", {}))
     if "source" not in robot_cfg:
         raise ConfigError(f"{label}: [robot] needs source = <robot name or URDF path>")
     spec: dict[str, Any] = {
@@ -275,7 +272,7 @@ def _nominal_robot(
 
 def _plant(robot: Robot, cfg: dict[str, Any]) -> tuple[Robot, dict[str, Any]]:
     """The true plant: ``robot`` perturbed as the ``[plant]`` table says; and that table."""
-    plant_cfg = check_table(cfg.get("plant", {}), PLANT_KEYS, "plant")
+    plant_cfg = dict(cfg.get("plant", {}))
     payload = plant_cfg.get("payload")
     if isinstance(payload, list):
         payload = (float(payload[0]), payload[1])
@@ -336,3 +333,29 @@ def _timing(cfg: dict[str, Any]) -> tuple[float, float, int]:
     if isinstance(sub, bool) or not isinstance(sub, int) or sub < 1:
         raise ConfigError(f"plant_substeps must be an integer >= 1, got {sub}")
     return duration, dt, sub
+
+
+def resolved_components(cfg: dict[str, Any]) -> dict[str, Any]:
+    """The ``[observer]``, ``[surface]`` and ``[controller]`` tables with every default written.
+
+    What a user did not write is what the components' specs default to; the resolved
+    ``scenario.toml`` says it (``[surface] p = 5, q = 3`` when no surface was given).
+    ``[controller.<name>]`` sub-tables are kept as given.
+    """
+    out: dict[str, Any] = {}
+    for table, registry, default in (("observer", OBSERVERS, "hosm"),
+                                     ("surface", SURFACES, "nonsingular-terminal")):  # fmt: skip
+        tab = dict(cfg.get(table, {}))
+        kind = tab.pop("type", default)
+        spec = registry.get(kind).spec
+        out[table] = {"type": kind, **_defaults(spec), **tab}
+    ctrl = dict(cfg.get("controller", {}))
+    cspec = controller_spec(cfg.get("controller_type", "ntstc"))
+    subs = {k: v for k, v in ctrl.items() if isinstance(v, dict) and k in CONTROLLERS}
+    own = {k: v for k, v in ctrl.items() if k not in subs}
+    out["controller"] = {**(_defaults(cspec) if cspec is not None else {}), **own, **subs}
+    return out
+
+
+def _defaults(spec: Any) -> dict[str, Any]:
+    return {k: v for k, v in spec.defaults().items() if v is not None}

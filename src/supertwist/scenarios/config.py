@@ -24,30 +24,8 @@ else:  # pragma: no cover
 
 __all__ = ["builtin_scenarios", "load_config", "parse_overrides"]
 
-TOP_KEYS = {
-    "name",
-    "description",
-    "duration",
-    "control_period",
-    "plant_substeps",
-    "record_every",
-    "controller_type",
-    "robot",
-    "plant",
-    "initial",
-    "trajectory",
-    "disturbances",
-    "sensor",
-    "observer",
-    "surface",
-    "controller",
-    "gains",
-}
 #: largest scenario file read [bytes]
 MAX_SCENARIO_BYTES = 4 * 2**20
-ROBOT_KEYS = {"source", "gravity", "lock_joints", "tip"}
-PLANT_KEYS = {"mass_scale", "inertia_scale", "payload", "relative", "seed"}
-INITIAL_KEYS = {"q0", "v0", "q0_offset"}
 
 
 def builtin_scenarios() -> list[str]:
@@ -87,9 +65,14 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     """``over`` on top of ``base``, table by table.
 
     A table whose ``type`` the override changes (e.g. ``surface.type = "linear"``) is replaced,
-    not merged: the keys of the old type mean nothing to the new one.
+    not merged: the keys of the old type mean nothing to the new one. ``controller_type`` is
+    the ``[controller]`` table's type: changing it drops the table's own keys (its
+    ``[controller.<name>]`` sub-tables, the gains of other controllers, stay).
     """
     out = copy.deepcopy(base)
+    new_type = over.get("controller_type", base.get("controller_type", "ntstc"))
+    if new_type != base.get("controller_type", "ntstc") and isinstance(out.get("controller"), dict):
+        out["controller"] = {k: v for k, v in out["controller"].items() if isinstance(v, dict)}
     for k, v in over.items():
         old = out.get(k)
         if (
@@ -128,15 +111,6 @@ def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         return tomllib.loads(text), label
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{label}: invalid TOML: {exc}") from None
-
-
-def check_table(table: Any, valid: set[str], where: str) -> dict[str, Any]:
-    if not isinstance(table, dict):
-        raise ConfigError(f"[{where}] must be a table, got {table!r}")
-    unknown = sorted(set(table) - valid)
-    if unknown:
-        raise ConfigError(f"[{where}] has unknown keys {unknown}; valid keys: {sorted(valid)}")
-    return table
 
 
 def load_config(

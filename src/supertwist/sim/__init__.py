@@ -13,7 +13,8 @@ from .result import SIGNALS, SimResult
 from .rk4 import rk4_step
 from .sensor import Sensor
 from .simulate import simulate
-from .trajectories import TRAJECTORIES, Quintic, Sinusoid, Spline, Trajectory
+from .spline import Spline
+from .trajectories import TRAJECTORIES, Quintic, Sinusoid, Trajectory
 from .trajectory_limits import check_limits
 from .urdf_friction import URDFFriction
 

@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
 import numpy as np
 
 from ..errors import ConfigError
+from ..params import STR, Param, Spec, num
 from ..registry import Registry
 
 __all__ = [
@@ -17,6 +18,7 @@ __all__ = [
     "Friction",
     "SinusoidTorque",
     "SumDisturbance",
+    "disturbance_class",
     "disturbance_from_config",
 ]
 
@@ -47,6 +49,8 @@ class Disturbance:
     """
 
     kind = ""
+    #: the keys of its ``[[disturbances]]`` table (besides ``type``)
+    spec: Spec = Spec()
     #: the value depends on t only (not on q, v)
     time_only: bool = False
 
@@ -74,6 +78,12 @@ class SinusoidTorque(Disturbance):
     """
 
     time_only = True
+    spec = Spec(
+        Param("amplitude", num(), "amplitude", "N m", per_joint=True),
+        Param("frequency", num(), "angular frequency", "rad/s", per_joint=True),
+        Param("phase", num(), "phase", "rad", 0.0, per_joint=True),
+        Param("offset", num(), "constant offset", "N m", 0.0, per_joint=True),
+    )
 
     def __init__(
         self, n: int, amplitude: Any, frequency: Any, phase: Any = 0.0, offset: Any = 0.0
@@ -102,6 +112,7 @@ class ConstantTorque(Disturbance):
     """A constant torque [N m] per joint."""
 
     time_only = True
+    spec = Spec(Param("value", num(), "the torque", "N m", per_joint=True))
 
     def __init__(self, n: int, value: Any) -> None:
         super().__init__(n)
@@ -127,6 +138,13 @@ class Friction(Disturbance):
         coulomb: [N m], >= 0.
         v_smooth: [rad/s], > 0.
     """
+
+    spec = Spec(
+        Param("viscous", num(0), "viscous coefficient", "N m s/rad", 0.0, per_joint=True),
+        Param("coulomb", num(0), "Coulomb torque", "N m", 0.0, per_joint=True),
+        Param("v_smooth", num(0, open_lo=True), "smoothing velocity of the Coulomb term",
+              "rad/s", 1e-3),
+    )  # fmt: skip
 
     def __init__(
         self, n: int, viscous: Any = 0.0, coulomb: Any = 0.0, v_smooth: float = 1e-3
@@ -180,14 +198,21 @@ def disturbance_from_config(terms: Sequence[dict[str, Any]], n: int) -> SumDistu
     """Build the sum of the ``[[disturbances]]`` tables of a scenario."""
     out = []
     for i, cfg in enumerate(terms):
-        cfg = dict(cfg)
-        kind = cfg.pop("type", None)
-        if kind not in DISTURBANCES:
-            raise ConfigError(
-                f"disturbances[{i}]: unknown type {kind!r}; valid: {DISTURBANCES.names()}"
-            )
-        try:
-            out.append(DISTURBANCES.get(kind)(n, **cfg))
-        except TypeError as exc:
-            raise ConfigError(f"disturbances[{i}] ({kind}): {exc}") from None
+        cls = disturbance_class(cfg, f"disturbances[{i}]")
+        cfg = {k: v for k, v in cfg.items() if k != "type"}
+        cls.spec.check_table(cfg, f"disturbances[{i}]", n=n)
+        missing = [p.name for p in cls.spec if p.required and p.name not in cfg]
+        if missing:
+            raise ConfigError(f"disturbances[{i}] ({cls.kind}) needs {', '.join(missing)}")
+        out.append(cls(n, **cfg))
     return SumDisturbance(n, out)
+
+
+def disturbance_class(cfg: Any, where: str) -> type[Disturbance]:
+    """The registered class of a ``[[disturbances]]`` table's ``type`` (ConfigError if none)."""
+    if not isinstance(cfg, Mapping):
+        raise ConfigError(f"{where} must be a table, got {cfg!r}")
+    kind = cfg.get("type")
+    if not STR.accept(kind) or kind not in DISTURBANCES:
+        raise ConfigError(f"{where}: unknown type {kind!r}; valid: {DISTURBANCES.names()}")
+    return DISTURBANCES.get(str(kind))

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError
+from ..params import Param, Spec, integer, num
 
 __all__ = ["Sensor"]
 
@@ -19,6 +20,14 @@ class Sensor:
         resolution: encoder quantum [rad], >= 0 (0: no quantisation).
         seed: seed of the noise; the same seed gives the same noise sequence.
     """
+
+    #: the ``[sensor]`` table
+    spec = Spec(
+        Param("noise_std", num(0), "standard deviation of the additive noise", "rad", 0.0),
+        Param("resolution", num(0), "encoder quantum (0: no quantisation)", "rad", 0.0),
+        Param("seed", integer(0), "seed of the noise sequence", "", 0),
+        doc="the position sensor (encoder)",
+    )
 
     def __init__(self, noise_std: float = 0.0, resolution: float = 0.0, seed: int | None = 0):
         for name, val in (("noise_std", noise_std), ("resolution", resolution)):

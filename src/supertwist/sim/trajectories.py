@@ -20,20 +20,18 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
-from typing import Any, ClassVar, Literal, cast, get_args
+from typing import Any, ClassVar
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..errors import ConfigError
+from ..params import ANY, Param, Spec, num
 from ..registry import Registry
 
 __all__ = [
     "TRAJECTORIES",
-    "BoundaryCondition",
     "Quintic",
     "Sinusoid",
-    "Spline",
     "Trajectory",
     "trajectory_from_config",
 ]
@@ -42,8 +40,6 @@ ArrayLike = float | Sequence[float] | np.ndarray
 
 #: the registered trajectory types (``[trajectory] type = ...``)
 TRAJECTORIES: Registry[type[Trajectory]] = Registry("trajectory type")
-BoundaryCondition = Literal["clamped", "natural", "not-a-knot", "periodic"]
-_BC_TYPES: tuple[str, ...] = get_args(BoundaryCondition)
 
 
 # ---------------------------------------------------------------------------- validation helpers
@@ -116,7 +112,8 @@ def _finite(x: Any, name: str, cls: str) -> float:
     return val
 
 
-def _times(ts: Any) -> np.ndarray:
+def sample_times(ts: Any) -> np.ndarray:
+    """``ts`` as a 1-D float array of times [s] (ConfigError otherwise)."""
     arr = np.asarray(ts, dtype=float)
     if arr.ndim != 1:
         raise ConfigError(f"sample: ts must be a 1-D array of times [s], got shape {arr.shape}")
@@ -133,13 +130,27 @@ class Trajectory(ABC):
 
     #: the registered name (set by ``TRAJECTORIES.register``)
     kind: ClassVar[str] = ""
-    #: the keys of the TOML table: required, optional (besides ``type``)
+    #: the keys of the TOML table (besides ``type``), with their types
+    spec: ClassVar[Spec] = Spec()
+    #: the required and the optional keys (from :attr:`spec`; a class that declares only
+    #: these gets a spec of untyped keys)
     required_keys: ClassVar[tuple[str, ...]] = ()
     optional_keys: ClassVar[tuple[str, ...]] = ()
 
+    def __init_subclass__(cls, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        if "spec" in cls.__dict__:
+            cls.required_keys = tuple(p.name for p in cls.spec if p.required)
+            cls.optional_keys = tuple(p.name for p in cls.spec if not p.required)
+        elif "required_keys" in cls.__dict__ or "optional_keys" in cls.__dict__:
+            cls.spec = Spec(
+                *(Param(k, ANY, "(undeclared)") for k in cls.required_keys),
+                *(Param(k, ANY, "(undeclared)", "", None) for k in cls.optional_keys),
+            )
+
     @classmethod
     def from_config(cls, kw: dict[str, Any], dof: int) -> Trajectory:
-        """Build from the table's keys (validated against :attr:`required_keys`)."""
+        """Build from the table's keys (validated against :attr:`spec`)."""
         return cls(**kw, dof=dof)  # type: ignore[call-arg]
 
     @property
@@ -197,8 +208,12 @@ class Sinusoid(Trajectory):
         ConfigError: non-finite values or per-joint lists of different lengths.
     """
 
-    required_keys = ("amplitude", "frequency")
-    optional_keys = ("phase", "offset")
+    spec = Spec(
+        Param("amplitude", num(), "amplitude A", "rad", per_joint=True),
+        Param("frequency", num(), "angular frequency w", "rad/s", per_joint=True),
+        Param("phase", num(), "phase", "rad", 0.0, per_joint=True),
+        Param("offset", num(), "constant offset", "rad", 0.0, per_joint=True),
+    )
 
     def __init__(
         self,
@@ -238,7 +253,7 @@ class Sinusoid(Trajectory):
 
     def sample(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Evaluate at many times; see :meth:`Trajectory.sample`."""
-        t = _times(ts)[:, None]
+        t = sample_times(ts)[:, None]
         w = self.frequency
         arg = w * t + self.phase
         sn = self.amplitude * np.sin(arg)
@@ -281,8 +296,12 @@ class Quintic(Trajectory):
         ConfigError: non-finite values, mismatched lengths or ``duration <= 0``.
     """
 
-    required_keys = ("q_start", "q_goal", "duration")
-    optional_keys = ("t0",)
+    spec = Spec(
+        Param("q_start", num(), "start posture", "rad", per_joint=True),
+        Param("q_goal", num(), "goal posture", "rad", per_joint=True),
+        Param("duration", num(0, open_lo=True), "motion time", "s"),
+        Param("t0", num(), "start time", "s", 0.0),
+    )
 
     def __init__(
         self,
@@ -308,7 +327,7 @@ class Quintic(Trajectory):
 
     def sample(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Evaluate at many times; see :meth:`Trajectory.sample`."""
-        t = _times(ts)
+        t = sample_times(ts)
         T = self.duration
         s = np.clip((t - self.t0) / T, 0.0, 1.0)[:, None]
         dq = self.q_goal - self.q_start
@@ -326,119 +345,6 @@ class Quintic(Trajectory):
             "q_goal": self.q_goal.tolist(),
             "duration": self.duration,
             "t0": self.t0,
-        }
-
-
-# ---------------------------------------------------------------------------- spline
-@TRAJECTORIES.register("spline", "cubic spline through waypoints")
-class Spline(Trajectory):
-    """Cubic spline through waypoints (:class:`scipy.interpolate.CubicSpline`, per joint).
-
-    Velocity and acceleration are the spline's own first and second derivatives. Outside
-    ``[times[0], times[-1]]`` the end waypoint is held with zero velocity and acceleration
-    (continuous in velocity only for ``"clamped"``, whose end velocities are zero), except for
-    ``"periodic"`` splines, which repeat.
-
-    Args:
-        times: knot times [s], shape (k,), k >= 2, strictly increasing.
-        waypoints: positions [rad or m] at the knots, shape (k, n) (or (k,) for one joint).
-        bc_type: boundary condition: ``"clamped"`` (zero end velocities, the default),
-            ``"natural"`` (zero end accelerations), ``"not-a-knot"`` or ``"periodic"`` (first and
-            last waypoints must be equal).
-
-    Raises:
-        ConfigError: non-finite values, wrong shapes, times not strictly increasing, or an
-            unknown boundary condition.
-    """
-
-    required_keys = ("times", "waypoints")
-    optional_keys = ("bc_type",)
-
-    @classmethod
-    def from_config(cls, kw: dict[str, Any], dof: int) -> Trajectory:  # noqa: D102
-        bc = cast(BoundaryCondition, kw.get("bc_type", "clamped"))
-        return cls(kw["times"], kw["waypoints"], bc)
-
-    def __init__(
-        self,
-        times: Sequence[float] | np.ndarray,
-        waypoints: Sequence[Sequence[float]] | Sequence[float] | np.ndarray,
-        bc_type: BoundaryCondition = "clamped",
-    ) -> None:
-        cls = "Spline"
-        try:
-            t = np.array(times, dtype=float)
-            w = np.array(waypoints, dtype=float)
-        except (TypeError, ValueError) as exc:
-            raise ConfigError(
-                f"{cls}: times must be a list of numbers and waypoints a list of per-joint "
-                f"lists (shape (k, n)): {exc}"
-            ) from exc
-        if t.ndim != 1 or t.size < 2:
-            raise ConfigError(
-                f"{cls}: times must be a 1-D list of at least 2 knot times [s], got shape {t.shape}"
-            )
-        if w.ndim == 1:
-            w = w[:, None]
-        if w.ndim != 2 or w.shape[0] != t.size or w.shape[1] == 0:
-            raise ConfigError(
-                f"{cls}: waypoints must have shape (k, n) = ({t.size}, n), one row per knot time, "
-                f"got shape {w.shape}"
-            )
-        if not np.all(np.isfinite(t)):
-            raise ConfigError(f"{cls}: times must be finite, got {t.tolist()}")
-        if not np.all(np.isfinite(w)):
-            raise ConfigError(f"{cls}: waypoints must be finite; replace the NaN/inf entries")
-        steps = np.diff(t)
-        if np.any(steps <= 0):
-            i = int(np.flatnonzero(steps <= 0)[0])
-            raise ConfigError(
-                f"{cls}: times must be strictly increasing, but times[{i}] = {t[i]:g} and "
-                f"times[{i + 1}] = {t[i + 1]:g}; sort the knots and remove duplicates"
-            )
-        if bc_type not in _BC_TYPES:
-            raise ConfigError(
-                f"{cls}: unknown bc_type {bc_type!r}; use one of {', '.join(_BC_TYPES)}"
-            )
-        if bc_type == "periodic" and not np.allclose(w[0], w[-1], rtol=0, atol=1e-12):
-            raise ConfigError(
-                f"{cls}: bc_type 'periodic' needs the first and last waypoints equal, got "
-                f"{w[0].tolist()} and {w[-1].tolist()}; repeat the first waypoint at the end"
-            )
-        if bc_type == "periodic":
-            w[-1] = w[0]
-        self.times = t
-        self.waypoints = w
-        self.bc_type: BoundaryCondition = bc_type
-        extrapolate: bool | Literal["periodic"] = "periodic" if bc_type == "periodic" else False
-        self._pp = CubicSpline(t, w, axis=0, bc_type=bc_type, extrapolate=extrapolate)
-        self._dpp = self._pp.derivative(1)
-        self._ddpp = self._pp.derivative(2)
-
-    @property
-    def dof(self) -> int:
-        """Number of joints n."""
-        return int(self.waypoints.shape[1])
-
-    def sample(self, ts: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Evaluate at many times; see :meth:`Trajectory.sample`."""
-        t = _times(ts)
-        if self.bc_type == "periodic":
-            return self._pp(t), self._dpp(t), self._ddpp(t)
-        tc = np.clip(t, self.times[0], self.times[-1])
-        inside = ((t >= self.times[0]) & (t <= self.times[-1]))[:, None]
-        q = np.asarray(self._pp(tc), dtype=float)
-        v = np.where(inside, self._dpp(tc), 0.0)
-        a = np.where(inside, self._ddpp(tc), 0.0)
-        return q, v, a
-
-    def to_config(self) -> dict[str, Any]:
-        """The ``{"type": "spline", ...}`` table of this trajectory."""
-        return {
-            "type": "spline",
-            "times": self.times.tolist(),
-            "waypoints": self.waypoints.tolist(),
-            "bc_type": self.bc_type,
         }
 
 
@@ -476,13 +382,7 @@ def trajectory_from_config(cfg: Mapping[str, Any], dof: int) -> Trajectory:
         )
     cls = TRAJECTORIES.get(str(kind))
     required, optional = cls.required_keys, cls.optional_keys
-    valid = ("type", *required, *optional)
-    unknown = sorted(set(cfg) - set(valid))
-    if unknown:
-        raise ConfigError(
-            f"unknown key(s) {', '.join(unknown)} for a {kind} trajectory; "
-            f"valid keys: {', '.join(valid)}"
-        )
+    cls.spec.check_table({k: v for k, v in cfg.items() if k != "type"}, "trajectory", n=dof)
     missing = [k for k in required if k not in cfg]
     if missing:
         raise ConfigError(

@@ -8,7 +8,8 @@ from typing import Protocol
 import numpy as np
 
 from ..errors import ConfigError
-from .trajectories import Quintic, Spline, Trajectory, positive_value
+from .spline import Spline
+from .trajectories import Quintic, Trajectory, positive_value
 
 __all__ = ["check_limits"]
 

@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import ConfigError, MissingMeshWarning
+from ..params import STR, Param, Spec, list_of, num
 from ..robot import load_robot
 from .disturbances import DISTURBANCES, Friction
 
@@ -77,6 +78,14 @@ class URDFFriction(Friction):
         coulomb: added Coulomb torque [N m], >= 0 (number or one per joint).
         v_smooth: Coulomb smoothing velocity [rad/s], > 0.
     """
+
+    spec = Spec(
+        Param("source", STR, "robot name, URDF path or URDF XML whose <dynamics> are read"),
+        Param("lock_joints", STR | list_of(STR), "as [robot] lock_joints (not set: the default "
+              "rule)", "", None),
+        Param("scale", num(0), "factor on the URDF's values", "", 1.0),
+        *Friction.spec.params,
+    )  # fmt: skip
 
     def __init__(
         self,

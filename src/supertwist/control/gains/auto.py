@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...errors import ConfigError
+from ...params import BOOL, TABLE, Param, Spec, integer, num
 from .derivation import (
     SAMPLING_TOLERANCE,
     DerivedGains,
@@ -25,7 +26,6 @@ from .derivation import (
     derive_gains,
     largest_period,
     sampling_error,
-    surface_beta,
 )
 
 if TYPE_CHECKING:
@@ -33,7 +33,10 @@ if TYPE_CHECKING:
 
 __all__ = [
     "AUTO",
+    "AUTO_TABLES",
     "GAINS_KEYS",
+    "GAINS_SPEC",
+    "AutoContext",
     "design_bounds",
     "disturbance_bounds",
     "needs_auto",
@@ -43,18 +46,28 @@ __all__ = [
 #: the value that asks for a derived gain in a scenario table
 AUTO = "auto"
 
+#: the ``[gains]`` table of a scenario: how ``"auto"`` gains are derived
+GAINS_SPEC = Spec(
+    Param("safety", num(1), "factor on the derived bounds", "", 1.5),
+    Param("samples", integer(2), "trajectory samples of the derivation", "", 1000),
+    Param("min_bound", num(0, open_lo=True), "floor of the derived bounds", "rad/s^3", 1.0),
+    Param("mass_uncertainty", num(0), "relative link-mass uncertainty the design covers "
+          "(not set: the [plant] perturbation's)", "", None),
+    Param("inertia_uncertainty", num(0), "relative link-inertia uncertainty the design covers "
+          "(not set: the [plant] perturbation's)", "", None),
+    Param("payload", num(0), "payload mass the design covers (not set: the [plant] "
+          "payload's)", "kg", None),
+    Param("per_joint_observer", BOOL, "one observer bound L per joint (else the largest)", "",
+          False),
+    Param("sampling_tolerance", num(0, open_lo=True), "the largest sampling error "
+          "1.1 max(C, L) dt^2 the derived gains may have at the control period", "rad",
+          SAMPLING_TOLERANCE),
+    Param("derived", TABLE, "what the derivation found (written by the build, read back "
+          "as a record)", "", None),
+    doc="the derivation of 'auto' gains",
+)  # fmt: skip
 #: keys of the ``[gains]`` table of a scenario
-GAINS_KEYS = {
-    "safety",
-    "samples",
-    "min_bound",
-    "mass_uncertainty",
-    "inertia_uncertainty",
-    "payload",
-    "derived",
-    "per_joint_observer",
-    "sampling_tolerance",
-}
+GAINS_KEYS = set(GAINS_SPEC.names)
 
 
 def disturbance_bounds(
@@ -109,13 +122,68 @@ def _is_auto(x: Any) -> bool:
     return isinstance(x, str) and x == AUTO
 
 
+#: the tables whose components may derive a parameter (``"auto"``)
+AUTO_TABLES = ("observer", "surface", "controller")
+
+
 def needs_auto(cfg: Mapping[str, Any]) -> bool:
-    """True when a scenario asks for a derived gain (``"auto"``)."""
-    return (
-        _is_auto(cfg.get("observer", {}).get("L"))
-        or _is_auto(cfg.get("controller", {}).get("C"))
-        or _is_auto(cfg.get("surface", {}).get("beta"))
+    """True when a scenario asks for a derived parameter (``"auto"``) of a component."""
+    return any(
+        _is_auto(v)
+        for table in AUTO_TABLES
+        if isinstance(cfg.get(table), Mapping)
+        for v in cfg[table].values()
     )
+
+
+def auto_rule(cfg: Mapping[str, Any], table: str) -> tuple[str, Any]:
+    """(the component's name, its ``auto(name, table, ctx)`` rule) for one of AUTO_TABLES."""
+    from ...observers.base import OBSERVERS
+    from ..registry import CONTROLLERS
+    from ..surfaces import SURFACES
+
+    tab = cfg.get(table, {})
+    if table == "observer":
+        kind = tab.get("type", "hosm")
+        return f"observer {kind!r}", getattr(OBSERVERS.get(kind), "auto", None)
+    if table == "surface":
+        kind = tab.get("type", "nonsingular-terminal")
+        return f"surface {kind!r}", getattr(SURFACES.get(kind), "auto", None)
+    kind = cfg.get("controller_type", "ntstc")
+    return f"controller {kind!r}", getattr(CONTROLLERS.get(kind), "auto", None)
+
+
+class AutoContext:
+    """What a component's ``auto`` rule may read: the design bounds and the scenario.
+
+    Attributes:
+        trajectory: the desired trajectory; duration: its length [s]; samples: trajectory
+            samples of the derivation; initial_error: ``max |q0 - qd(0)|`` [rad];
+            per_joint_observer: ``[gains] per_joint_observer``.
+    """
+
+    def __init__(self, cfg: Mapping[str, Any], robot: Robot, trajectory: Any, duration: float,
+                 q0: np.ndarray, disturbances: Sequence[Mapping[str, Any]]) -> None:  # fmt: skip
+        self._args = (cfg, robot, trajectory, duration, disturbances)
+        self._bounds: tuple[DerivedGains, dict[str, Any], dict[str, float]] | None = None
+        gcfg = _gains_table(cfg)
+        self.trajectory, self.duration = trajectory, duration
+        self.samples = int(gcfg.get("samples", 1000))
+        self.per_joint_observer = bool(gcfg.get("per_joint_observer", False))
+        qd0 = trajectory.sample(np.zeros(1))[0][0]  # the desired position at t = 0
+        self.initial_error = float(np.abs(np.asarray(q0) - qd0).max())
+
+    @property
+    def bounds(self) -> tuple[DerivedGains, dict[str, Any], dict[str, float]]:
+        """:func:`design_bounds` of the scenario (computed on first use)."""
+        if self._bounds is None:
+            self._bounds = design_bounds(*self._args)
+        return self._bounds
+
+    @property
+    def derived(self) -> DerivedGains:
+        """The derived gains (L, C per joint, ...)."""
+        return self.bounds[0]
 
 
 def _uncertainty_from_plant(plant: Mapping[str, Any], gains: Mapping[str, Any]) -> dict[str, float]:
@@ -218,26 +286,26 @@ def resolve_auto_gains(
     out = copy.deepcopy(dict(cfg))
     if not needs_auto(out):
         return out
-    g, gcfg, mags = design_bounds(out, robot, trajectory, duration, disturbances)
-    obs = dict(out.get("observer", {}))
-    ctrl = dict(out.get("controller", {}))
-    surf = dict(out.get("surface", {}))
-    if _is_auto(obs.get("L")):
-        # one bound for all joints (the largest), or with [gains] per_joint_observer = true one
-        # per joint (a wrist's bound no longer sets the shoulder's gains)
-        per_joint = bool(gcfg.get("per_joint_observer", False))
-        obs["L"] = [float(c) for c in g.C] if per_joint else g.L
-    if _is_auto(ctrl.get("C")):
-        ctrl["C"] = [float(c) for c in g.C]
-    if _is_auto(surf.get("beta")):
-        qd0 = trajectory.sample(np.zeros(1))[0][0]  # the desired position at t = 0
-        e_ref = float(np.abs(q0 - qd0).max())
-        g.beta = _auto_beta(surf, trajectory, duration, e_ref, int(g.samples))
-        surf["beta"] = g.beta
-    out["observer"], out["controller"], out["surface"] = obs, ctrl, surf
+    ctx = AutoContext(out, robot, trajectory, duration, q0, disturbances)
+    for table in AUTO_TABLES:
+        tab = dict(out.get(table, {}))
+        keys = [k for k, v in tab.items() if _is_auto(v)]
+        if not keys:
+            continue
+        who, rule = auto_rule(out, table)
+        if rule is None:
+            raise ConfigError(f"[{table}] {keys[0]} = 'auto': {who} has no rule to derive it")
+        for k in keys:
+            tab[k] = rule(k, {x: v for x, v in tab.items() if x not in keys and x != "type"},
+                          ctx)  # fmt: skip
+        out[table] = tab
+    g, gcfg, mags = ctx.bounds
+    if _is_auto(cfg.get("surface", {}).get("beta")):
+        g.beta = float(out["surface"]["beta"])
     tol = float(gcfg.get("sampling_tolerance", SAMPLING_TOLERANCE))
     if control_period is not None:
-        _check_period(obs, ctrl, g, float(control_period), tol, robot)
+        _check_period(out.get("observer", {}), out.get("controller", {}), g,
+                      float(control_period), tol, robot)  # fmt: skip
     gcfg.update(
         {"safety": g.safety, "samples": g.samples, "min_bound": float(gcfg.get("min_bound", 1.0)),
          **mags}
@@ -287,27 +355,6 @@ def _check_period(
 
 def _gains_table(cfg: Mapping[str, Any]) -> dict[str, Any]:
     """A copy of the ``[gains]`` table, checked, without the previous ``derived``."""
-    gcfg = dict(cfg.get("gains", {}))
-    if not isinstance(gcfg, dict):
-        raise ConfigError(f"[gains] must be a table, got {gcfg!r}")
-    unknown = sorted(set(gcfg) - GAINS_KEYS)
-    if unknown:
-        raise ConfigError(f"[gains] has unknown keys {unknown}; valid keys: {sorted(GAINS_KEYS)}")
+    gcfg = dict(GAINS_SPEC.check_table(dict(cfg.get("gains", {})), "gains"))
     gcfg.pop("derived", None)
-    return gcfg
-
-
-def _auto_beta(
-    surf: Mapping[str, Any], trajectory: Any, duration: float, e_ref: float, samples: int
-) -> float:
-    """``[surface] beta = "auto"``: :func:`surface_beta` for the nonsingular-terminal surface."""
-    from ..surfaces import surface_from_config
-
-    kind = surf.get("type", "nonsingular-terminal")
-    if kind != "nonsingular-terminal":
-        raise ConfigError(
-            f"[surface] beta = 'auto' is defined for the nonsingular-terminal surface, not {kind!r}"
-        )
-    p, q = int(surf.get("p", 5)), int(surf.get("q", 3))
-    surface_from_config({**surf, "beta": 1.0})  # validates p, q
-    return surface_beta(trajectory, duration, p, q, e_ref, samples)
+    return {k: v for k, v in gcfg.items() if v is not None}

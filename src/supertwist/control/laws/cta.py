@@ -8,14 +8,22 @@ import numpy as np
 
 from ..._math import sgn, spow
 from ...errors import ConfigError
-from ..computed_torque import ComputedTorqueController
-from .pd import TrackingError
+from ...params import Param, list_of, num
+from ..computed_torque import BASE_SPEC, ComputedTorqueController
 
 if TYPE_CHECKING:
-    from ...observers.base import Observer
     from ...robot import Robot
 
 __all__ = ["ContinuousTwisting", "cta_gains"]
+
+SPEC = BASE_SPEC.extend(
+    Param("L", num(0, open_lo=True), "bound on |delta'| for the gains cta_gains(L)", "rad/s^3",
+          1.0),
+    Param("gains", list_of(num(0, open_lo=True), 4), "explicit (k1, k2, k3, k4) instead of L",
+          "", None),
+    rows=("k1", "k2", "k3", "k4"),
+)  # fmt: skip
+R = SPEC.rows
 
 
 def cta_gains(L: float) -> tuple[float, float, float, float]:
@@ -56,27 +64,15 @@ class ContinuousTwisting(ComputedTorqueController):
     requires_observer = True
     law_state = ("w",)
     integrator_rows = 1
+    spec = SPEC
+    L: float
+    gains: list[float] | None
 
-    def __init__(
-        self,
-        robot: Robot,
-        dt: float,
-        observer: Observer,
-        L: float = 1.0,
-        gains: Any = None,
-        compensation: bool = True,
-        saturate: bool = True,
-        effort_limits: Any = None,
-    ) -> None:
-        g = cta_gains(L) if gains is None else tuple(float(x) for x in gains)
-        if len(g) != 4 or not all(np.isfinite(x) and x > 0 for x in g):
-            raise ConfigError(f"CTA gains must be four finite numbers > 0, got {gains}")
-        self.L = float(L)
-        self.gains = g
-        super().__init__(
-            robot, dt, observer, TrackingError(), compensation=compensation,
-            saturate=saturate, effort_limits=effort_limits,
-        )  # fmt: skip
+    def setup(self, robot: Robot) -> None:  # noqa: D102
+        self.k = cta_gains(self.L) if self.gains is None else tuple(self.gains)
+
+    def row_values(self) -> dict[str, Any]:  # noqa: D102
+        return dict(zip(self.spec.row_names, self.k, strict=True))
 
     @staticmethod
     def law(
@@ -91,13 +87,10 @@ class ContinuousTwisting(ComputedTorqueController):
         h: float,
         hold: bool,
         P: np.ndarray,
-    ) -> float:
-        """The CTA; P rows k1, k2, k3, k4; X row w."""
+    ) -> tuple[float, float]:
+        """The CTA; X row w; reports s = e (it has no surface)."""
         w = X[0, j]
         if h > 0.0 and not hold:
-            w = w - h * (P[2, j] * sgn(e) + P[3, j] * sgn(ev))
+            w = w - h * (P[R.k3, j] * sgn(e) + P[R.k4, j] * sgn(ev))
             X[0, j] = w
-        return ad - P[0, j] * spow(e, 1.0 / 3.0) - P[1, j] * spow(ev, 0.5) + w
-
-    def law_params(self) -> tuple[Any, ...]:  # noqa: D102
-        return self.gains
+        return ad - P[R.k1, j] * spow(e, 1.0 / 3.0) - P[R.k2, j] * spow(ev, 0.5) + w, s

@@ -9,12 +9,12 @@ import numpy as np
 
 from ..._math import sgn
 from ...errors import ConfigError
-from ..computed_torque import ComputedTorqueController
-from ..super_twisting import SuperTwisting, stc_gains, stc_implicit_step, stc_step
+from ...params import Param, Spec, literal, num
+from ..computed_torque import BASE_SPEC, ComputedTorqueController
+from ..super_twisting import SuperTwisting, stc_explicit, stc_gains, stc_implicit
 from ..surfaces import NonsingularTerminalSurface, Surface
 
 if TYPE_CHECKING:
-    from ...observers.base import Observer
     from ...robot import Robot
 
 __all__ = ["DISCRETIZATIONS", "NTSTController", "check_discretization"]
@@ -30,6 +30,48 @@ def check_discretization(value: Any) -> str:
             f"controller discretization must be 'explicit' or 'implicit', got {value!r}"
         )
     return str(value)
+
+
+#: the parameters of the NTSTC family (``[controller]`` of ``ntstc``)
+SPEC = Spec(
+    Param("C", num(0, open_lo=True), "bound on |delta'| for the gains k1 = 1.5 sqrt(C), "
+          "k2 = 1.1 C", "rad/s^3", 5.0, per_joint=True, auto=True),
+    Param("k1", num(0, open_lo=True), "explicit proportional gain (with k2, instead of C)",
+          "rad^(1-rho)/s^2", None, per_joint=True),
+    Param("k2", num(0, open_lo=True), "explicit integral gain (with k1, instead of C)",
+          "rad/s^3", None, per_joint=True),
+    *BASE_SPEC.params,
+    Param("exponent", num(0, 1, open_lo=True, open_hi=True),
+          "rho, the exponent of the proportional term", "", 1.0 / 3.0),
+    Param("band", num(0), "the drift band (0: none)", "rad/s", 1e-2),
+    Param("discretization", literal(*DISCRETIZATIONS), "the super-twisting law's scheme", "",
+          "explicit"),
+    rows=("k1", "k2", "rho", "band", "band_drift"),
+)  # fmt: skip
+R = SPEC.rows
+
+
+def _law(stc: Any) -> Any:
+    """The NTSTC law around a super-twisting step (explicit or implicit, chosen at compile time)."""
+
+    def law(
+        X: np.ndarray, j: int, e: float, ev: float, s: float, ds: float, drift: float, ad: float,
+        h: float, hold: bool, P: np.ndarray,
+    ) -> tuple[float, float]:  # fmt: skip
+        de, d0 = P[R.band_drift, j], drift
+        if de != 0.0:
+            eps, a = P[R.band, j], abs(ev)
+            if a < eps:
+                drift = de * sgn(ev) * math.sqrt(a / eps)
+        g, w = max(ds, 0.0), X[0, j]
+        r = s + h * g * (d0 - drift + w)  # (the implicit step's prediction of s)
+        v, X[0, j] = stc(s, r, w, P[R.k1, j], P[R.k2, j], P[R.rho, j], h, g, hold)
+        return ad - drift + v, s
+
+    return law
+
+
+_LAW_EXPLICIT, _LAW_IMPLICIT = _law(stc_explicit), _law(stc_implicit)
 
 
 class NTSTController(ComputedTorqueController):
@@ -76,99 +118,60 @@ class NTSTController(ComputedTorqueController):
         effort_limits: ``|tau|`` bounds [N m]; default the URDF's.
         exponent: rho, the exponent of the proportional term, in (0, 1).
         band: the drift band [rad/s], >= 0 (0: no band).
+        discretization: the super-twisting law's scheme, ``"explicit"`` or ``"implicit"`` (a
+            compile-time choice: each has its own law).
         oracle: use the plant's true velocity (``feed_oracle``) instead of an observer; not
             position-only, for experiments that isolate the observer's effect.
         health: the health checks and fault reaction
-            (:class:`~supertwist.control.health.checks.HealthConfig`).
-        discretization: the super-twisting law's scheme, ``"explicit"`` or ``"implicit"``.
+            (:class:`~supertwist.control.health.HealthConfig`).
     """
 
     name = "ntstc"
     requires_observer = True
     law_state = ("w",)
     integrator_rows = 1
+    spec = SPEC
+    C: Any
+    k1: Any
+    k2: Any
+    exponent: float
+    band: float
+    discretization: str
 
-    def __init__(
-        self,
-        robot: Robot,
-        dt: float,
-        observer: Observer,
-        surface: Surface | None = None,
-        C: float | None = 5.0,
-        k1: Any = None,
-        k2: Any = None,
-        compensation: bool = True,
-        saturate: bool = True,
-        effort_limits: Any = None,
-        exponent: float = 1.0 / 3.0,
-        band: float = 1e-2,
-        oracle: bool = False,
-        health: Any = None,
-        discretization: str = "explicit",
-    ) -> None:
-        self.discretization = check_discretization(discretization)
-        if oracle:  # the plant's true velocity instead of an observer (for experiments)
+    def __init__(self, *args: Any, **kw: Any) -> None:
+        if kw.get("oracle"):  # the plant's true velocity instead of an observer (experiments)
             self.requires_observer = False
-        self.band = float(band)
-        if not (math.isfinite(self.band) and self.band >= 0.0):
-            raise ConfigError(f"drift band must be finite and >= 0 [rad/s], got {band}")
-        if (k1 is None) != (k2 is None):
-            raise ConfigError("give both k1 and k2, or neither (then C sets them)")
-        if k1 is None:
-            if C is None:
-                raise ConfigError("give the bound C or the gains k1, k2")
-            k1, k2 = stc_gains(C)
-        self.C = C
-        self.stc = SuperTwisting(robot.dof, k1, k2, exponent)
-        super().__init__(
-            robot,
-            dt,
-            observer,
-            surface if surface is not None else NonsingularTerminalSurface(),
-            compensation=compensation,
-            saturate=saturate,
-            effort_limits=effort_limits,
-            oracle=oracle,
-            health=health,
-        )
+        super().__init__(*args, **kw)
         self.stc.w = self.X[0]
 
-    @staticmethod
-    def law(
-        X: np.ndarray,
-        j: int,
-        e: float,
-        ev: float,
-        s: float,
-        ds: float,
-        drift: float,
-        ad: float,
-        h: float,
-        hold: bool,
-        P: np.ndarray,
-    ) -> float:
-        """``u = qd'' - drift + v``, v the super-twisting step; X row w.
+    def default_surface(self) -> Surface:  # noqa: D102
+        return NonsingularTerminalSurface()
 
-        P rows: k1, k2, the exponent rho, the band eps, the drift at its edge (0: no band), the
-        scheme (0 explicit, 1 implicit).
-        """
-        de, d0 = P[4, j], drift
-        if de != 0.0:
-            eps, a = P[3, j], abs(ev)
-            if a < eps:
-                drift = de * sgn(ev) * math.sqrt(a / eps)
-        if P[5, j] == 0.0:
-            v, w = stc_step(s, X[0, j], P[0, j], P[1, j], P[2, j], h, hold)
+    def setup(self, robot: Robot) -> None:
+        """The super-twisting gains: k1 = 1.5 sqrt(C), k2 = 1.1 C per joint, or k1, k2."""
+        if (self.k1 is None) != (self.k2 is None):
+            raise ConfigError("give both k1 and k2, or neither (then C sets them)")
+        if self.k1 is None:
+            if self.C is None:
+                raise ConfigError("give the bound C or the gains k1, k2")
+            Cs = np.broadcast_to(np.asarray(self.C, dtype=float), (robot.dof,))
+            gains = [stc_gains(float(c)) for c in Cs]
+            k1, k2 = [g[0] for g in gains], [g[1] for g in gains]
         else:
-            g, w = max(ds, 0.0), X[0, j]
-            r = s + h * g * (d0 - drift + w)
-            v, w = stc_implicit_step(r, w, P[0, j], P[1, j], P[2, j], h, g, hold)
-        X[0, j] = w
-        return ad - drift + v
+            k1, k2 = self.k1, self.k2
+        self.stc = SuperTwisting(robot.dof, k1, k2, self.exponent)
 
-    def law_params(self) -> tuple[Any, ...]:  # noqa: D102
-        scheme = 1.0 if self.discretization == "implicit" else 0.0
-        return (self.stc.k1, self.stc.k2, self.stc.rho, self.band, self.band_drift(), scheme)
+    law = staticmethod(_LAW_EXPLICIT)
+    law_implicit = staticmethod(_LAW_IMPLICIT)
+
+    def law_kernel(self) -> Any:  # noqa: D102
+        t = type(self)
+        return t.law_implicit if self.discretization == "implicit" else t.law
+
+    def row_values(self) -> dict[str, Any]:  # noqa: D102
+        stc = self.stc
+        return {"k1": stc.k1, "k2": stc.k2, "rho": stc.rho, "band": self.band,
+                "band_drift": self.band_drift()}  # fmt: skip
 
     def band_drift(self) -> np.ndarray:
         """The surface's drift at ``ev = band`` (``e = 0``) where the band applies, else 0.
@@ -186,6 +189,11 @@ class NTSTController(ComputedTorqueController):
         d_quarter = self.surface.drift(zero, np.full(n, eps / 4.0))
         steeper = np.abs(d_eps) < 2.0 * np.abs(d_quarter)  # exponent < 1/2
         return np.where(steeper, d_eps, 0.0)
+
+    @classmethod
+    def auto(cls, name: str, table: dict[str, Any], ctx: Any) -> Any:
+        """``C = "auto"``: the derived bound on ``|delta'|`` per joint."""
+        return [float(c) for c in ctx.derived.C]
 
     def _reset_states(self, y0: np.ndarray) -> None:
         super()._reset_states(y0)

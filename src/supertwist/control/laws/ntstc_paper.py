@@ -2,22 +2,44 @@
 
 from __future__ import annotations
 
-import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..._math import spow
-from ...errors import ConfigError
-from ..super_twisting import stc_implicit_step, stc_step
+from ...params import Param, num
+from ..super_twisting import stc_explicit, stc_implicit
+from .ntstc import SPEC as NTSTC_SPEC
 from .ntstc import NTSTController
 
 if TYPE_CHECKING:
-    from ...observers.base import Observer
     from ...robot import Robot
-    from ..surfaces import Surface
 
 __all__ = ["PaperNTSTController"]
+
+SPEC = NTSTC_SPEC.without("exponent", "band").extend(
+    Param("eps", num(0, open_lo=True), "regularisation of the singular factor", "rad/s", 1e-3),
+    Param("alpha2", num(0), "gain of the term -alpha2 sig(e)^(1/3) of eq. (35)",
+          "rad^(2/3)/s^2", 0.0, row=True),
+    rows=("k1", "k2", "rho", "slope_eps", "alpha2"),
+)  # fmt: skip
+R = SPEC.rows
+
+
+def _law(stc: Any) -> Any:
+    """Eq. (35) around a super-twisting step (explicit or implicit, chosen at compile time)."""
+
+    def law(
+        X: np.ndarray, j: int, e: float, ev: float, s: float, ds: float, drift: float, ad: float,
+        h: float, hold: bool, P: np.ndarray,
+    ) -> tuple[float, float]:  # fmt: skip
+        scale, a2 = max(ds, P[R.slope_eps, j]), P[R.alpha2, j] * spow(e, 1.0 / 3.0)
+        g, w = max(ds, 0.0) / scale, X[0, j]
+        r = s + h * (g * w - max(ds, 0.0) * a2)  # (the implicit step's prediction of s)
+        v, X[0, j] = stc(s, r, w, P[R.k1, j], P[R.k2, j], P[R.rho, j], h, g, hold)
+        return ad - drift + v / scale - a2, s
+
+    return law
 
 
 class PaperNTSTController(NTSTController):
@@ -39,7 +61,7 @@ class PaperNTSTController(NTSTController):
 
     Args:
         robot, dt, observer, surface, C, k1, k2, compensation, saturate, effort_limits: as for
-            :class:`~supertwist.NTSTController`.
+            :class:`~supertwist.NTSTController` (rho = 1/2 and no drift band: the paper's).
         eps: regularisation of the singular factor [rad/s], > 0.
         alpha2: gain of the term ``-alpha2 sig(e)^(1/3)`` of eq. (35) [rad^(2/3)/s^2], >= 0.
         discretization: ``"explicit"`` or ``"implicit"`` as for the NTSTC; the implicit step's
@@ -48,61 +70,19 @@ class PaperNTSTController(NTSTController):
     """
 
     name = "ntstc-paper"
+    spec = SPEC
+    eps: float
+    alpha2: float
 
-    def __init__(
-        self,
-        robot: Robot,
-        dt: float,
-        observer: Observer,
-        surface: Surface | None = None,
-        C: float | None = 5.0,
-        k1: Any = None,
-        k2: Any = None,
-        compensation: bool = True,
-        saturate: bool = True,
-        effort_limits: Any = None,
-        eps: float = 1e-3,
-        alpha2: float = 0.0,
-        discretization: str = "explicit",
-    ) -> None:
-        self.eps, self.alpha2 = float(eps), float(alpha2)
-        if not (math.isfinite(self.eps) and self.eps > 0):
-            raise ConfigError(f"ntstc-paper eps must be finite and > 0 [rad/s], got {eps}")
-        if not (math.isfinite(self.alpha2) and self.alpha2 >= 0):
-            raise ConfigError(f"ntstc-paper alpha2 must be finite and >= 0, got {alpha2}")
-        super().__init__(
-            robot, dt, observer, surface, C=C, k1=k1, k2=k2, compensation=compensation,
-            saturate=saturate, effort_limits=effort_limits, exponent=0.5, band=0.0,
-            discretization=discretization,
-        )  # fmt: skip
+    def setup(self, robot: Robot) -> None:  # noqa: D102
+        self.exponent, self.band = 0.5, 0.0  # (the paper's super-twisting, no drift band)
+        super().setup(robot)
 
-    @staticmethod
-    def law(
-        X: np.ndarray,
-        j: int,
-        e: float,
-        ev: float,
-        s: float,
-        ds: float,
-        drift: float,
-        ad: float,
-        h: float,
-        hold: bool,
-        P: np.ndarray,
-    ) -> float:
-        """Eq. (35), corrected; P rows k1, k2, rho, ds/dev at eps, alpha2, scheme; X row w."""
-        scale, a2 = max(ds, P[3, j]), P[4, j] * spow(e, 1.0 / 3.0)
-        if P[5, j] == 0.0:
-            v, w = stc_step(s, X[0, j], P[0, j], P[1, j], P[2, j], h, hold)
-        else:
-            g, w = max(ds, 0.0) / scale, X[0, j]
-            r = s + h * (g * w - max(ds, 0.0) * a2)
-            v, w = stc_implicit_step(r, w, P[0, j], P[1, j], P[2, j], h, g, hold)
-        X[0, j] = w
-        return ad - drift + v / scale - a2
+    law = staticmethod(_law(stc_explicit))
+    law_implicit = staticmethod(_law(stc_implicit))
 
-    def law_params(self) -> tuple[Any, ...]:  # noqa: D102
-        n = self.n
+    def row_values(self) -> dict[str, Any]:  # noqa: D102
+        n, stc = self.n, self.stc
         slope_eps = self.surface.slope(np.zeros(n), np.full(n, self.eps))
-        scheme = 1.0 if self.discretization == "implicit" else 0.0
-        return (self.stc.k1, self.stc.k2, self.stc.rho, slope_eps, self.alpha2, scheme)
+        return {"k1": stc.k1, "k2": stc.k2, "rho": stc.rho, "slope_eps": slope_eps,
+                "alpha2": self.alpha2}  # fmt: skip

@@ -2,23 +2,31 @@
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, Literal
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..._math import sgn
-from ...errors import ConfigError
-from ..computed_torque import ComputedTorqueController
+from ...params import Param, literal, num
+from ..computed_torque import BASE_SPEC, ComputedTorqueController
 from ..surfaces import LinearSurface, Surface
-from .pd import gain_vector
 
 if TYPE_CHECKING:
-    from ...observers.base import Observer
     from ...robot import Robot
 
 __all__ = ["SlidingModeController"]
 
-_SWITCHING = {"sign": 0.0, "sat": 1.0}
+SPEC = BASE_SPEC.extend(
+    Param("K", num(0, open_lo=True), "switching gain, > |delta|", "rad/s^2", 1.0,
+          per_joint=True, row=True),
+    Param("switching", literal("sign", "sat"), "sign(s), or the boundary layer sat(s / phi)",
+          "", "sign"),
+    Param("phi", num(0, open_lo=True), "boundary-layer width of 'sat'", "rad", 0.01, row=True),
+    Param("compensation", BASE_SPEC["compensation"].type,
+          "subtract the observer's disturbance estimate d_hat from u (off: the classical law)",
+          "", False),
+)  # fmt: skip
+R = SPEC.rows
 
 
 class SlidingModeController(ComputedTorqueController):
@@ -34,7 +42,8 @@ class SlidingModeController(ComputedTorqueController):
     so that ``s' = (ds/dev) (-K switch(s) + delta)``: ``s`` reaches 0 in finite time when
     ``K > |delta|`` (with ``sign``), or a band ``|s| <= phi`` (with ``sat``). Linear surface +
     sign: Utkin 1977, Slotine & Li 1991 sec. 7.1; + sat: Slotine & Sastry 1983; non-singular
-    terminal surface + sign: Feng, Yu & Man 2002, eq. 9.
+    terminal surface + sign: Feng, Yu & Man 2002, eq. 9. The switching is a compile-time
+    choice (each has its own law).
 
     Args:
         robot: nominal model.
@@ -51,31 +60,16 @@ class SlidingModeController(ComputedTorqueController):
 
     name = "smc"
     requires_observer = True
+    spec = SPEC
+    K: Any
+    switching: str
+    phi: float
 
-    def __init__(
-        self,
-        robot: Robot,
-        dt: float,
-        observer: Observer,
-        surface: Surface | None = None,
-        K: Any = 1.0,
-        switching: Literal["sign", "sat"] = "sign",
-        phi: float = 0.01,
-        compensation: bool = False,
-        saturate: bool = True,
-        effort_limits: Any = None,
-    ) -> None:
-        if switching not in _SWITCHING:
-            raise ConfigError(f"switching must be 'sign' or 'sat', got {switching!r}")
-        self.K = gain_vector(K, robot.dof, "K", "rad/s^2")
-        self.switching = switching
-        self.phi = float(phi)
-        if not (np.isfinite(self.phi) and self.phi > 0):
-            raise ConfigError(f"boundary layer phi must be finite and > 0 [rad], got {phi}")
-        super().__init__(
-            robot, dt, observer, surface if surface is not None else LinearSurface(),
-            compensation=compensation, saturate=saturate, effort_limits=effort_limits,
-        )  # fmt: skip
+    def default_surface(self) -> Surface:  # noqa: D102
+        return LinearSurface()
+
+    def setup(self, robot: Robot) -> None:  # noqa: D102
+        return None
 
     @staticmethod
     def law(
@@ -90,13 +84,26 @@ class SlidingModeController(ComputedTorqueController):
         h: float,
         hold: bool,
         P: np.ndarray,
-    ) -> float:
-        """``u = qd'' - drift - K switch(s)``; P rows K, phi, switching (0 sign, 1 sat)."""
-        if P[2, j] == 0.0:
-            sw = sgn(s)
-        else:
-            sw = min(max(s / P[1, j], -1.0), 1.0)
-        return ad - drift - P[0, j] * sw
+    ) -> tuple[float, float]:
+        """``u = qd'' - drift - K sign(s)``."""
+        return ad - drift - P[R.K, j] * sgn(s), s
 
-    def law_params(self) -> tuple[Any, ...]:  # noqa: D102
-        return (self.K, self.phi, _SWITCHING[self.switching])
+    @staticmethod
+    def law_sat(
+        X: np.ndarray,
+        j: int,
+        e: float,
+        ev: float,
+        s: float,
+        ds: float,
+        drift: float,
+        ad: float,
+        h: float,
+        hold: bool,
+        P: np.ndarray,
+    ) -> tuple[float, float]:
+        """``u = qd'' - drift - K sat(s / phi)``."""
+        return ad - drift - P[R.K, j] * min(max(s / P[R.phi, j], -1.0), 1.0), s
+
+    def law_kernel(self) -> Any:  # noqa: D102
+        return type(self).law_sat if self.switching == "sat" else type(self).law

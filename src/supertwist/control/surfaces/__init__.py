@@ -6,12 +6,14 @@ A new surface is one module with a :class:`Surface` subclass registered in :data
 
 from .base import SURFACES, Surface, surface_from_config
 from .fast_terminal import FastNonsingularTerminalSurface
+from .integral_terminal import IntegralTerminalSurface
 from .linear import LinearSurface
 from .nonsingular_terminal import NonsingularTerminalSurface
 
 __all__ = [
     "SURFACES",
     "FastNonsingularTerminalSurface",
+    "IntegralTerminalSurface",
     "LinearSurface",
     "NonsingularTerminalSurface",
     "Surface",

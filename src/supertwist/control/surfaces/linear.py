@@ -2,13 +2,16 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
-from .base import SURFACES, Surface, positive
+from ...params import Param, Spec, num
+from .base import SURFACES, Surface
 
 __all__ = ["LinearSurface"]
+
+SPEC = Spec(Param("lam", num(0, open_lo=True), "bandwidth of the surface", "1/s", 5.0, row=True,
+                  auto=False))  # fmt: skip
+R = SPEC.rows
 
 
 @SURFACES.register("linear", "s = e + ev / lam (classical sliding mode)")
@@ -21,17 +24,11 @@ class LinearSurface(Surface):
         lam: bandwidth [1/s], > 0.
     """
 
-    def __init__(self, lam: float = 5.0) -> None:
-        self.lam = positive(lam, "lam", "1/s")
+    spec = SPEC
+    lam: float
 
     @staticmethod
     def kernel(e: float, ev: float, P: np.ndarray, j: int) -> tuple[float, float, float]:
-        """(s, ds/dev, drift); P rows: lam."""
-        lam = P[0, j]
+        """(s, ds/dev, drift)."""
+        lam = P[R.lam, j]
         return e + ev / lam, 1.0 / lam, lam * ev
-
-    def params(self) -> tuple[Any, ...]:  # noqa: D102
-        return (self.lam,)
-
-    def to_config(self) -> dict[str, Any]:  # noqa: D102
-        return {"type": self.kind, "lam": self.lam}

@@ -1,0 +1,97 @@
+"""The fixed tables of a scenario file, declared once: top level, robot, plant, initial.
+
+The component tables (``[observer]``, ``[surface]``, ``[controller]``, ``[trajectory]``,
+``[[disturbances]]``) are declared by their components' own specs, ``[sensor]`` by
+:class:`~supertwist.sim.sensor.Sensor` and ``[gains]`` by
+:data:`~supertwist.control.gains.auto.GAINS_SPEC`.
+"""
+
+from __future__ import annotations
+
+from ..params import (
+    STR,
+    TABLE,
+    Param,
+    Spec,
+    Type,
+    integer,
+    list_of,
+    literal,
+    num,
+)
+
+__all__ = ["INITIAL", "PLANT", "ROBOT", "SCENARIO"]
+
+_TABLES = Type("a list of tables", lambda v: isinstance(v, list) and all(isinstance(x, dict)
+                                                                        for x in v))  # fmt: skip
+_ANY_STR = Type("a string", lambda v: isinstance(v, str))
+
+#: the top level of a scenario file
+SCENARIO = Spec(
+    Param("name", _ANY_STR, "the scenario's name (default: the file's stem)", "", None),
+    Param("description", _ANY_STR, "one line", "", ""),
+    Param("duration", num(0, open_lo=True), "run length", "s", 10.0),
+    Param("control_period", num(0, open_lo=True), "controller and observer period", "s", 1e-4),
+    Param("plant_substeps", integer(1), "RK4 steps of the plant per control period", "", 1),
+    Param("controller_type", STR, "the registered controller that runs", "", "ntstc"),
+    Param("record_every", integer(1), "record one control period in this many", "", 1),
+    *(Param(t, TABLE, f"the [{t}] table", "", None) for t in (
+        "robot", "plant", "initial", "trajectory", "sensor", "observer", "surface",
+        "controller", "gains")),
+    Param("disturbances", TABLE | _TABLES, "the [[disturbances]] terms, summed", "", None),
+    doc="the top level",
+)  # fmt: skip
+
+_SCALE = num(0, open_lo=True)
+_PER_JOINT_SCALE = (
+    _SCALE
+    | list_of(_SCALE)
+    | Type(
+        "a table {joint = factor > 0}",
+        lambda v: isinstance(v, dict) and all(_SCALE.accept(x) for x in v.values()),
+    )
+)
+_PAYLOAD = num(0) | Type(
+    "[mass >= 0, [x, y, z]]",
+    lambda v: (
+        isinstance(v, list)
+        and len(v) == 2
+        and num(0).accept(v[0])
+        and list_of(num(), 3).accept(v[1])
+    ),
+)
+
+#: ``[robot]``: the nominal model
+ROBOT = Spec(
+    Param("source", STR, "robot name, .urdf path or URDF XML"),
+    Param("gravity", num(0), "gravity along -z", "m/s^2", 9.81),
+    Param("lock_joints", STR | list_of(STR), "joints locked at the reference posture (not set: "
+          "the default rule: gripper and mimic joints)", "", None),
+    Param("tip", STR, "the chain ends at this link (not set: the URDF's serial chain)", "",
+          None),
+    doc="the nominal model (controller and observer)",
+)  # fmt: skip
+
+#: ``[plant]``: the true plant, the nominal robot perturbed
+PLANT = Spec(
+    Param("mass_scale", _PER_JOINT_SCALE, "factor on each moving link's mass", "", None),
+    Param("inertia_scale", _PER_JOINT_SCALE, "factor on each moving link's rotational inertia",
+          "", None),
+    Param("payload", _PAYLOAD, "a point mass at the tool: mass, or [mass, [x, y, z]] in the "
+          "tool frame", "kg", None),
+    Param("relative", num(0, 1), "random relative perturbation of every link's mass and "
+          "inertia, uniform in +-relative", "", None),
+    Param("seed", integer(0), "seed of the random perturbation", "", None),
+    doc="the true plant: the nominal robot perturbed",
+)  # fmt: skip
+
+#: ``[initial]``: the initial state
+INITIAL = Spec(
+    Param("q0", literal("reference", "trajectory") | list_of(num()), "initial positions: a "
+          "list, 'reference' (the robot's posture) or 'trajectory' (qd(0))", "rad",
+          "reference"),
+    Param("v0", literal("trajectory") | list_of(num()), "initial velocities: a list or "
+          "'trajectory' (qd'(0)); not set: 0", "rad/s", None),
+    Param("q0_offset", num(), "added to q0", "rad", None, per_joint=True),
+    doc="the initial state of the plant",
+)  # fmt: skip
