@@ -1,10 +1,11 @@
-"""Extending supertwist: a new surface, a new observer and a new controller, one file each.
+"""Extending supertwist: new surfaces, a new observer and a new controller, one file each.
 
-The three files in ``examples/extending/`` each define one component and register it with one
-decorator line. Loaded as plugins, they work from Python, from TOML / ``--set`` and from the
-command line (``supertwist --plugin FILE run ...``), on the same compiled path as the built-in
-components. This script loads them, runs the paper scenario with each, checks the runs, and
-compares the cost of one ``update`` with the built-in components' (the ratio should be ~1).
+The files in ``examples/extending/`` each define one component (its parameters declared once,
+in a spec) and register it with one decorator line; one of the surfaces has state. Loaded as
+plugins, they work from Python, from TOML / ``--set`` and from the command line (``supertwist
+--plugin FILE run ...``), on the same compiled path as the built-in components. This script
+loads them, runs the paper scenario with each, checks the runs, and compares the cost of one
+``update`` with the built-in components' (the ratio should be ~1).
 
 Run:  python examples/extending_supertwist.py [--duration SECONDS]
 """
@@ -22,8 +23,8 @@ import supertwist as st
 from supertwist.plugins import load_plugin
 
 HERE = Path(__file__).resolve().parent / "extending"
-PLUGINS = [str(HERE / f) for f in ("real_exponent_surface.py", "extended_state_observer.py",
-                                    "pid_controller.py")]  # fmt: skip
+PLUGINS = [str(HERE / f) for f in ("real_exponent_surface.py", "pi_surface.py",
+                                    "extended_state_observer.py", "pid_controller.py")]  # fmt: skip
 
 
 def update_cost(ctrl: st.Controller, sc: st.Scenario, n: int = 20000) -> float:
@@ -63,6 +64,7 @@ def main(argv: list[str] | None = None) -> int:
         "ntstc (built-in)": [dur],
         "ntstc + real-exponent surface, r = 3/2": [dur, "surface.type='real-exponent-terminal'",
                                                    "surface.r=1.5"],
+        "ntstc + PI surface (with state)": [dur, "surface.type='pi'", "surface.ki=5.0"],
         "ntstc + ESO observer": [dur, "observer.type='eso'", "observer.w0=150.0"],
         "ctc-pid + HOSM observer": [dur, "controller_type='ctc-pid'"],
     }  # fmt: skip

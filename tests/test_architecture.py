@@ -59,9 +59,7 @@ def _is_type_checking(node: ast.If) -> bool:
     )
 
 
-def _runtime_imports(
-    tree: ast.AST, type_only: bool = False
-) -> list[ast.Import | ast.ImportFrom]:
+def _runtime_imports(tree: ast.AST, type_only: bool = False) -> list[ast.Import | ast.ImportFrom]:
     """The imports of a module: at run time (module level and inside functions), and with
     ``type_only`` also those under ``if TYPE_CHECKING:``."""
     found: list[ast.Import | ast.ImportFrom] = []

@@ -20,6 +20,8 @@ import supertwist as st
 from supertwist.control.registry import CONTROLLERS
 from supertwist.plugins import load_plugin
 
+from . import conformance
+
 ROOT = Path(__file__).resolve().parents[1]
 OVER = ["duration=0.3"]
 
@@ -55,11 +57,10 @@ SURFACE_NAMES = st.SURFACES.names()
 
 
 @pytest.mark.parametrize("name", SURFACE_NAMES)
-def test_surface_shapes_slope_and_drift_identity(name):
-    """(s, ds/dev, drift) per joint; ds/dev is the derivative of s; slope * drift = (ds/de) ev.
-
-    The last identity is what makes ``s' = (ds/dev) (v + delta)`` under ``u = qd'' - drift + v``.
-    """
+def test_surface_shapes_slope_and_sliding_flow(name):
+    """(s, ds/dev, drift) per joint; ds/dev is the derivative of s; s is constant along the
+    sliding flow ``ev' = -drift`` (what makes ``s' = (ds/dev) (v + delta)`` under
+    ``u = qd'' - drift + v``; for a surface without state, ``(ds/de) ev = (ds/dev) drift``)."""
     surf = st.SURFACES.get(name)()
     rng = np.random.default_rng(3)
     e, ev = rng.uniform(-0.5, 0.5, 6), rng.uniform(-2.0, 2.0, 6)
@@ -67,12 +68,23 @@ def test_surface_shapes_slope_and_drift_identity(name):
     assert out.shape == (3, 6) and np.isfinite(out).all()
     h = 1e-6
     ds_dev = (surf.value(e, ev + h) - surf.value(e, ev - h)) / (2 * h)
-    ds_de = (surf.value(e + h, ev) - surf.value(e - h, ev)) / (2 * h)
     np.testing.assert_allclose(surf.slope(e, ev), ds_dev, rtol=1e-6, atol=1e-8)
-    np.testing.assert_allclose(surf.slope(e, ev) * surf.drift(e, ev), ds_de * ev, rtol=1e-6)
     assert (surf.slope(e, ev) >= 0).all()
+    conformance.check_surface_flow(surf)
     again = st.control.surface_from_config(surf.to_config())
     np.testing.assert_array_equal(again.evaluate(e, ev), out)
+
+
+@pytest.mark.parametrize("name", SURFACE_NAMES)
+def test_surface_is_finite_at_zero_errors_and_at_its_parameters_edges(name):
+    """e = 0, ev = 0 (a start on the trajectory) and the ends of every parameter's range."""
+    cls = st.SURFACES.get(name)
+    conformance.check_surface_finite(cls())
+    edges = list(conformance.at_edges(cls))
+    assert edges or not [p for p in cls.spec if p.type.lo is not None], name
+    for pname, value, surf in edges:
+        assert getattr(surf, pname) == value
+        conformance.check_surface_finite(surf)
 
 
 @pytest.mark.parametrize("name", SURFACE_NAMES)
@@ -81,13 +93,14 @@ def test_surface_kernel_compiled_equals_plain(name):
     rng = np.random.default_rng(4)
     e, ev = rng.uniform(-0.5, 0.5, 50), rng.uniform(-2.0, 2.0, 50)
     P = surf.param_matrix(50)
-    kernel = type(surf).kernel
+    S = surf.initial_state(50) + rng.uniform(-0.1, 0.1, (max(1, len(surf.state)), 50))
+    kernel = surf.kernel_function()
     from numba import njit
 
     compiled = njit(kernel)
     for j in range(50):
-        a = kernel(e[j], ev[j], P, j)
-        b = compiled(e[j], ev[j], P, j)
+        a = kernel(e[j], ev[j], P, j, S)
+        b = compiled(e[j], ev[j], P, j, S)
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-14)
 
 

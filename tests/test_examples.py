@@ -65,4 +65,5 @@ def test_a_plugin_surface_works_from_the_command_line(tmp_path: Path) -> None:
         timeout=120,
         check=False,
     )
-    assert bad.returncode == 2 and "plugin file" in bad.stderr and "not found" in bad.stderr
+    assert bad.returncode == 2 and "supertwist: error: plugin" in bad.stderr
+    assert "nope.py" in bad.stderr and "file not found" in bad.stderr

@@ -26,7 +26,8 @@ def build_parser() -> argparse.ArgumentParser:
         default=[],
         metavar="FILE_OR_MODULE",
         help="import a module that registers components (surfaces, observers, controllers); "
-        "repeatable; also $SUPERTWIST_PLUGINS",
+        "repeatable; also $SUPERTWIST_PLUGINS and installed packages' 'supertwist.plugins' entry "
+        "points. A plugin is Python code that runs with your rights: load only what you trust",
     )
     sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
 

@@ -28,8 +28,9 @@ CONTROLLERS: Registry[Factory] = Registry("controller")
 
 
 def register_controller(
-    name: str, description: str, spec: Spec | None = None, auto: Any = None
-) -> Callable[[Factory], Factory]:
+    name: str, description: str, spec: Spec | None = None, auto: Any = None,
+    *, replace: bool = False,
+) -> Callable[[Factory], Factory]:  # fmt: skip
     """Decorator that registers a controller factory under ``name`` (``CONTROLLERS.register``).
 
     Args:
@@ -39,12 +40,13 @@ def register_controller(
             list them); None: the table's keys are left to the factory.
         auto: the rule ``auto(name, table, ctx)`` that derives its ``"auto"`` parameters
             (e.g. ``NTSTController.auto``), if any.
+        replace: replace a controller already registered under ``name`` (recorded).
     """
 
     def deco(fn: Factory) -> Factory:
         fn.spec = spec  # type: ignore[attr-defined]
         fn.auto = auto  # type: ignore[attr-defined]
-        return CONTROLLERS.register(name, description)(fn)
+        return CONTROLLERS.register(name, description, replace=replace)(fn)
 
     return deco
 

@@ -70,6 +70,14 @@ def audit_rows(
         try:
             with np.errstate(all="ignore"):
                 call(P, i)
+        except AttributeError as exc:
+            if "'Rows' object has no attribute" not in str(exc):
+                raise
+            row = str(exc).rsplit(" ", 1)[-1]
+            raise KernelLayoutError(
+                f"{who}: its kernel reads the row {row} by name, which its spec does not "
+                f"declare (rows {names}): declare it (Spec rows / Param(row=True))"
+            ) from None
         except KernelLayoutError as exc:
             raise KernelLayoutError(
                 f"{who}: its kernel {exc}; the spec declares the rows {names}: declare the row "

@@ -75,8 +75,9 @@ class Param:
         return v
 
     def type_text(self) -> str:
-        """The accepted type in words (for the docs)."""
-        return self.accepts.expected
+        """The accepted type in words (for the docs; "not set" is the default column's)."""
+        t = self.type | list_of(self.type) if self.per_joint else self.type
+        return (t | literal(AUTO)).expected if self.auto else t.expected
 
     def default_text(self) -> str:
         """The default for the docs."""

@@ -71,10 +71,18 @@ NO_DEFAULT: Any = _Missing()
 # ---------------------------------------------------------------------------- value types
 @dataclass(frozen=True)
 class Type:
-    """A value type: what it is called in messages and the test a value must pass."""
+    """A value type: what it is called in messages and the test a value must pass.
+
+    A number type also records its range (``lo``, ``hi``; ``open_lo``/``open_hi`` exclude
+    the ends), which the conformance tests sample at its edges.
+    """
 
     expected: str
     accept: Callable[[Any], bool]
+    lo: float | None = None
+    hi: float | None = None
+    open_lo: bool = False
+    open_hi: bool = False
 
     def __or__(self, other: Type) -> Type:
         return Type(
@@ -113,7 +121,7 @@ def num(
             return False
         return hi is None or (v < hi if open_hi else v <= hi)
 
-    return Type(f"a number{rng}", ok)
+    return Type(f"a number{rng}", ok, lo, hi, open_lo, open_hi)
 
 
 def integer(lo: int | None = None, hi: int | None = None) -> Type:

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import copy
 import warnings
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -27,6 +27,7 @@ from ..robot import Robot, load_robot
 from ..sim.disturbances import DisturbanceFn, disturbance_from_config
 from ..sim.result import available_memory
 from ..sim.sensor import Sensor
+from ..sim.spec import SimSpec
 from ..sim.trajectories import Trajectory, trajectory_from_config
 from .config import load_config
 from .schema import validate_config
@@ -74,43 +75,25 @@ def check_memory(periods: int, dof: int, record_every: int) -> None:
     )
 
 
-@dataclass
-class Scenario:
-    """A closed-loop run, built: models, trajectory, disturbance, sensor, controller.
+@dataclass(kw_only=True)
+class Scenario(SimSpec):
+    """A closed-loop run built from a scenario configuration (a TOML file or a built-in name).
+
+    A :class:`~supertwist.sim.spec.SimSpec` (what :func:`~supertwist.simulate` runs) with the
+    configuration it was built from.
 
     Attributes:
-        name: scenario name.
         config: the fully resolved configuration (what ``scenario.toml`` holds).
-        robot: nominal model, used by the controller and the observer.
-        plant: the true (perturbed) plant.
-        trajectory: ``trajectory(t) -> (qd, vd, ad)``.
-        disturbance: ``disturbance(t, q, v) -> tau_d`` [N m]; any callable may replace it.
-        sensor: the position sensor model.
-        q0: initial joint positions [rad].
-        v0: initial joint velocities [rad/s].
-        duration: run length [s].
-        control_period: controller and observer period [s].
-        plant_substeps: RK4 steps of the plant per control period.
-        controller: the controller (with its observer) that :func:`~supertwist.simulate` runs.
-        robot_spec: the ``[robot]`` table with its defaults (how to rebuild :attr:`robot`).
-        record_every: :func:`~supertwist.simulate` records one period in this many.
+        robot, plant, trajectory, disturbance, sensor, q0, v0, duration, control_period,
+            plant_substeps, controller, robot_spec, record_every: see
+            :class:`~supertwist.sim.spec.SimSpec`.
     """
 
-    name: str
     config: dict[str, Any]
-    robot: Robot
-    plant: Robot
     trajectory: Trajectory
     disturbance: DisturbanceFn
     sensor: Sensor
-    q0: np.ndarray
-    v0: np.ndarray
-    duration: float
-    control_period: float
-    plant_substeps: int
     controller: Controller
-    robot_spec: dict[str, Any] = field(default_factory=dict)
-    record_every: int = 1
 
     def make_controller(self, name: str | None = None, **tables: dict[str, Any]) -> Controller:
         """A fresh controller of this scenario (or of another registered type ``name``).

@@ -39,7 +39,7 @@ SCENARIO = Spec(
         "robot", "plant", "initial", "trajectory", "sensor", "observer", "surface",
         "controller", "gains")),
     Param("disturbances", TABLE | _TABLES, "the [[disturbances]] terms, summed", "", None),
-    doc="the top level",
+    doc="Keys outside any table; the tables themselves follow.",
 )  # fmt: skip
 
 _SCALE = num(0, open_lo=True)
@@ -69,7 +69,7 @@ ROBOT = Spec(
           "the default rule: gripper and mimic joints)", "", None),
     Param("tip", STR, "the chain ends at this link (not set: the URDF's serial chain)", "",
           None),
-    doc="the nominal model (controller and observer)",
+    doc="The nominal model: what the controller and the observer know.",
 )  # fmt: skip
 
 #: ``[plant]``: the true plant, the nominal robot perturbed
@@ -82,7 +82,7 @@ PLANT = Spec(
     Param("relative", num(0, 1), "random relative perturbation of every link's mass and "
           "inertia, uniform in +-relative", "", None),
     Param("seed", integer(0), "seed of the random perturbation", "", None),
-    doc="the true plant: the nominal robot perturbed",
+    doc="The true plant: the nominal robot perturbed.",
 )  # fmt: skip
 
 #: ``[initial]``: the initial state
@@ -93,5 +93,5 @@ INITIAL = Spec(
     Param("v0", literal("trajectory") | list_of(num()), "initial velocities: a list or "
           "'trajectory' (qd'(0)); not set: 0", "rad/s", None),
     Param("q0_offset", num(), "added to q0", "rad", None, per_joint=True),
-    doc="the initial state of the plant",
+    doc="The initial state of the plant.",
 )  # fmt: skip

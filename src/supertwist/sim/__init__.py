@@ -13,6 +13,7 @@ from .result import SIGNALS, SimResult
 from .rk4 import rk4_step
 from .sensor import Sensor
 from .simulate import simulate
+from .spec import SimSpec
 from .spline import Spline
 from .trajectories import TRAJECTORIES, Quintic, Sinusoid, Trajectory
 from .trajectory_limits import check_limits
@@ -29,6 +30,7 @@ __all__ = [
     "Quintic",
     "Sensor",
     "SimResult",
+    "SimSpec",
     "Sinusoid",
     "SinusoidTorque",
     "Spline",

@@ -9,12 +9,12 @@ import numpy as np
 from ..dynamics import Dynamics
 
 if TYPE_CHECKING:
-    from ..scenarios import Scenario
+    from .spec import SimSpec
 
 __all__ = ["required_torque", "torque_shortfalls"]
 
 
-def required_torque(scenario: Scenario, samples: int = 100) -> np.ndarray:
+def required_torque(scenario: SimSpec, samples: int = 100) -> np.ndarray:
     """Max over the trajectory of ``|M q_d'' + C q_d' + G - tau_d|`` on the true plant [N m].
 
     The inverse dynamics of the true (perturbed) plant along ``(qd, vd, ad)`` at ``samples``
@@ -32,7 +32,7 @@ def required_torque(scenario: Scenario, samples: int = 100) -> np.ndarray:
     return need
 
 
-def torque_shortfalls(scenario: Scenario, samples: int = 100) -> list[str]:
+def torque_shortfalls(scenario: SimSpec, samples: int = 100) -> list[str]:
     """The joints whose required torque exceeds the effort limit, as sentences (empty: feasible)."""
     need = required_torque(scenario, samples)
     lim = scenario.plant.effort_limits

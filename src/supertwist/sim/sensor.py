@@ -26,7 +26,7 @@ class Sensor:
         Param("noise_std", num(0), "standard deviation of the additive noise", "rad", 0.0),
         Param("resolution", num(0), "encoder quantum (0: no quantisation)", "rad", 0.0),
         Param("seed", integer(0), "seed of the noise sequence", "", 0),
-        doc="the position sensor (encoder)",
+        doc="The position sensor (encoder): noise, then quantisation.",
     )
 
     def __init__(self, noise_std: float = 0.0, resolution: float = 0.0, seed: int | None = 0):

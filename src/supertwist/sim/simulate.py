@@ -19,13 +19,14 @@ import numpy as np
 
 from .._jit import kernel
 from ..errors import ConfigError, FeasibilityWarning, NumericalError, SimulationError
+from ..registry import replacements
 from .feasibility import torque_shortfalls
 from .plant import Q_MAX, V_MAX, Plant
 from .result import SimResult
 from .rk4 import D1, TAU, TAUS, Q, V
 
 if TYPE_CHECKING:
-    from ..scenarios import Scenario
+    from .spec import SimSpec
 
 __all__ = ["simulate"]
 
@@ -101,7 +102,7 @@ class _Signals:
 
 
 def simulate(
-    scenario: Scenario,
+    scenario: SimSpec,
     *,
     progress: bool = False,
     live: Any = None,
@@ -117,7 +118,8 @@ def simulate(
     each update (``controller.feed_oracle(q, v)``).
 
     Args:
-        scenario: what to run (see :func:`supertwist.load_scenario`).
+        scenario: what to run: a :class:`~supertwist.sim.spec.SimSpec`, e.g. a scenario
+            (:func:`supertwist.load_scenario`).
         progress: show a progress bar on stderr.
         live: an optional viewer with ``update(t, q, q_des)`` and ``rate_hz`` (e.g.
             :class:`supertwist.viz.LiveView`), called at that display rate.
@@ -178,7 +180,7 @@ def simulate(
 class _Loop:
     """The state of one :func:`simulate` run (buffers, plant, controller, blocks)."""
 
-    def __init__(self, sc: Scenario, ctrl: Any, live: Any, record_every: int = 1) -> None:
+    def __init__(self, sc: SimSpec, ctrl: Any, live: Any, record_every: int = 1) -> None:
         self.sc, self.ctrl, self.live = sc, ctrl, live
         self.K = K = record_every
         self.dt = dt = float(sc.control_period)
@@ -315,6 +317,9 @@ class _Loop:
         }
         if failure:
             meta["failure"] = failure
+        replaced = replacements()
+        if replaced:  # (a plugin replaced a registered component: say which ran)
+            meta["replaced_components"] = replaced
         kept = -(-rows // self.K)  # recorded rows among the first ``rows`` periods
         rec = {name: self.R[i, :kept].copy() for i, name in enumerate(SIGNALS)}
         return SimResult(t=self.t_arr[: kept * self.K : self.K].copy(), **rec, meta=meta)

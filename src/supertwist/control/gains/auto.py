@@ -64,7 +64,7 @@ GAINS_SPEC = Spec(
           SAMPLING_TOLERANCE),
     Param("derived", TABLE, "what the derivation found (written by the build, read back "
           "as a record)", "", None),
-    doc="the derivation of 'auto' gains",
+    doc="How 'auto' gains are derived: the uncertainty the design covers, its margin.",
 )  # fmt: skip
 #: keys of the ``[gains]`` table of a scenario
 GAINS_KEYS = set(GAINS_SPEC.names)
