@@ -46,6 +46,8 @@ from report import report  # noqa: E402
 BEFORE = "c27c3b1"
 #: the end of the redesign, before the converging law and the health checks
 ARCHITECTURE = "b8c213c"
+#: the last commit before the parameter specs (named kernel rows, compile-time variants)
+SPECS = "03f78df"
 
 
 def machine() -> dict[str, Any]:
@@ -281,6 +283,8 @@ def main() -> None:
         runs["before"] = measure_before(args.quick)
         print(f"measuring: architecture (commit {ARCHITECTURE})", file=sys.stderr)
         runs["architecture"] = measure_before(args.quick, ARCHITECTURE)
+        print(f"measuring: before specs (commit {SPECS})", file=sys.stderr)
+        runs["before specs"] = measure_before(args.quick, SPECS)
     print("measuring: after (this tree)", file=sys.stderr)
     runs["after"] = measure(args.quick, True)
     m = machine()
