@@ -21,17 +21,19 @@ import io
 import logging
 import warnings
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pinocchio as pin
 
 from . import _urdf
+from ._grippers import Gripper, find_gripper, match_joints, tool_link
 from .errors import MissingMeshWarning, URDFError
-from .robots import GRIPPER_PATTERN
 
 __all__ = [
     "LinkInertia",
+    "LockPlan",
     "check_link_inertia",
     "check_mass_matrix",
     "check_serial",
@@ -234,51 +236,78 @@ def full_model(src: _urdf.URDFSource, gravity: float) -> pin.Model:
     return full
 
 
+@dataclass
+class LockPlan:
+    """The joints :func:`supertwist.load_robot` locks, why, and the tool frame it chooses.
+
+    Attributes:
+        locked: joint names, in locking order.
+        reasons: joint name -> why it is locked (``"requested"``, ``"gripper"``, ``"mimic"``,
+            ``"off the chain to the tip"``).
+        tool_frame: the tool frame (``tip``, else the gripper's tool link), or None (then
+            :class:`~supertwist.Robot` picks the frame at the end of the chain).
+        gripper: the gripper found by structure (:func:`supertwist._grippers.find_gripper`).
+    """
+
+    locked: list[str]
+    reasons: dict[str, str]
+    tool_frame: str | None
+    gripper: Gripper
+
+
 def joints_to_lock(
     full: pin.Model,
     src: _urdf.URDFSource,
     info: _urdf.URDFInfo,
     lock_joints: Sequence[str] | None,
     tip: str | None,
-) -> tuple[list[str], str | None]:
-    """The names of the joints to lock, and the tool frame that ``tip`` asks for.
+) -> LockPlan:
+    """The joints to lock, and the tool frame.
 
-    The rule is that of :func:`supertwist.load_robot`: ``lock_joints`` (default: the gripper
-    joints of a named robot), then every ``<mimic>`` joint, then, with ``tip``, every joint off
-    the chain from the base to that frame.
+    The rule is that of :func:`supertwist.load_robot`: ``lock_joints`` (names or globs;
+    default: the gripper found by structure, :mod:`supertwist._grippers`), then every
+    ``<mimic>`` joint, then, with ``tip``, every joint off the chain from the base to that
+    frame.
 
     Args:
         full: the full model (:func:`full_model`).
-        src: the URDF source (a named robot has ``src.entry``).
+        src: the URDF source.
         info: what :func:`supertwist._urdf.validate` read from the URDF.
-        lock_joints: explicit joint names (a single name is accepted), or None.
+        lock_joints: explicit joint names or glob patterns (a single string is accepted), or
+            None.
         tip: name of the frame at the end of the chain to keep, or None.
 
-    Returns:
-        ``(locked, tool_frame)``: joint names in locking order, and ``tip`` (None without it).
-
     Raises:
-        URDFError: unknown joint or frame names.
+        URDFError: a name or pattern that matches no moving joint, an unknown frame.
     """
     names = [full.names[j] for j in range(1, full.njoints)]
-    mimic = [j.name for j in info.joints if j.mimic is not None and j.name in names]
+    gripper = find_gripper(info)
+    reasons: dict[str, str] = {}
     if lock_joints is None:
-        locked = [nm for nm in names if src.entry is not None and GRIPPER_PATTERN.search(nm)]
+        reasons.update((nm, "gripper") for nm in gripper.joints if nm in names)
     else:
-        if isinstance(lock_joints, str):
-            lock_joints = [lock_joints]
-        unknown = [nm for nm in lock_joints if nm not in names]
-        if unknown:
+        patterns = [lock_joints] if isinstance(lock_joints, str) else list(lock_joints)
+        matched, unmatched = match_joints(patterns, names)
+        if unmatched:
             raise URDFError(
-                f"cannot lock unknown joint(s) {unknown}; the moving joints are {names}",
+                f"cannot lock unknown joint(s) {unmatched}: no moving joint has that name or "
+                f"matches that pattern (globs: *, ?, [..]); the moving joints are {names}",
                 source=src.label,
             )
-        locked = list(lock_joints)
-    locked += [nm for nm in mimic if nm not in locked]
-    if tip is None:
-        return locked, None
-    locked += _off_chain_joints(full, tip, locked, src.label)
-    return locked, tip
+        reasons.update((nm, "requested") for nm in matched)
+    for j in info.joints:
+        if j.mimic is not None and j.name in names:
+            reasons.setdefault(j.name, "mimic")
+    locked_gripper = bool(gripper.joints) and all(
+        nm in reasons for nm in gripper.joints if nm in names
+    )
+    tool = tip if tip is not None else (tool_link(info, gripper) if locked_gripper else None)
+    if tip is None and src.entry is not None and src.entry.tool is not None:
+        tool = src.entry.tool
+    if tip is not None:
+        for nm in _off_chain_joints(full, tip, list(reasons), src.label):
+            reasons[nm] = "off the chain to the tip"
+    return LockPlan(list(reasons), reasons, tool, gripper)
 
 
 def _off_chain_joints(full: pin.Model, tip: str, locked: list[str], label: str) -> list[str]:

@@ -1,4 +1,4 @@
-"""URDF sources: resolve names, paths and XML strings; validate before Pinocchio sees them.
+"""URDF sources: resolve names, paths, xacro files and XML strings; validate them first.
 
 Pinocchio (urdfdom) reports most URDF problems only on stderr and raises a bare
 ``ValueError: ... does not contain a valid URDF model``, and silently drops an ``<inertial>`` it
@@ -6,7 +6,9 @@ cannot parse. We parse the XML ourselves first so that every error carries the r
 where there is one, the line: a DOCTYPE that declares entities is refused (urdfdom and our
 parser would expand it differently), every number must parse and be finite, moving joints need
 a non-zero axis and ``lower <= upper``. Files are read only when they are regular files below a
-size cap, and mesh paths are resolved inside the URDF's package only (:func:`resolve_meshes`).
+size cap; a ``.xacro`` file is expanded first (:mod:`supertwist.robots.xacro`). Mesh paths are
+resolved inside the declared roots only (:func:`check_meshes`): the URDF's folder, the ROS
+packages it uses (:class:`~supertwist.robots.PackageSearch`), and the folders given.
 """
 
 from __future__ import annotations
@@ -14,15 +16,21 @@ from __future__ import annotations
 import math
 import os
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
+from ._xml import element_lines, parse_root, refuse_entities
 from .errors import UnknownRobotError, URDFError
 from .robots import (
+    PackageSearch,
     RobotEntry,
+    XacroError,
     available_robots,
     entry_urdf_path,
+    expand_xacro,
+    is_xacro,
     read_regular_file,
     resolve_mesh,
     robot_entry,
@@ -42,12 +50,23 @@ MESH_ROOTS_ENV = "SUPERTWIST_MESH_ROOTS"
 
 @dataclass
 class URDFSource:
-    """A URDF text with where it came from."""
+    """A URDF text with where it came from.
+
+    Attributes:
+        xml: the URDF text (a xacro file's expansion).
+        label: the name or path, for messages.
+        path: the real path of the file (the ``.xacro`` for a xacro), or None.
+        entry: the table entry of a named robot, or None.
+        search: where ROS packages are looked for; its ``found`` lists those used so far.
+        xacro_args: the arguments a xacro file was expanded with (empty otherwise).
+    """
 
     xml: str
     label: str
     path: Path | None = None
     entry: RobotEntry | None = None
+    search: PackageSearch = field(default_factory=PackageSearch)
+    xacro_args: dict[str, Any] = field(default_factory=dict)
 
 
 @dataclass
@@ -72,31 +91,76 @@ class URDFInfo:
     meshes: list[str] = field(default_factory=list)
 
 
-def resolve_source(source: str | os.PathLike[str]) -> URDFSource:
-    """Turn a robot name, a file path or URDF XML into text.
+def _share() -> tuple[Path, ...]:
+    try:
+        return (share_dir(),)
+    except FileNotFoundError:
+        return ()
+
+
+def resolve_source(
+    source: str | os.PathLike[str],
+    package_dirs: Sequence[str | os.PathLike[str]] = (),
+    xacro_args: Mapping[str, Any] | None = None,
+) -> URDFSource:
+    """Turn a robot name, a URDF or xacro file path, or URDF XML into text.
+
+    Args:
+        source: the robot name, path or XML.
+        package_dirs: folders searched first for ROS packages (``package://``, ``$(find)``).
+        xacro_args: arguments of a ``.xacro`` file.
 
     Raises:
         UnknownRobotError: a plain word that is no built-in name and no file.
-        URDFError: a path that does not exist or cannot be read.
+        URDFError: a path that does not exist or cannot be read, a xacro that does not
+            expand, ``xacro_args`` for a file that is not xacro.
     """
     if isinstance(source, os.PathLike):
-        return _read_file(Path(source))
-    if not isinstance(source, str):
+        src = _read_file(Path(source))
+    elif not isinstance(source, str):
         raise URDFError(
             f"expected a robot name, a path or URDF XML as a string, got {type(source).__name__}"
         )
-    text = source.strip()
-    if text.startswith("<"):
-        return URDFSource(xml=source, label="<URDF string>")
-    entry = robot_entry(text)
-    if entry is not None:
+    elif source.strip().startswith("<"):
+        src = URDFSource(xml=source, label="<URDF string>")
+    elif robot_entry(source.strip()) is not None:
+        entry = robot_entry(source.strip())
+        assert entry is not None
         path = entry_urdf_path(entry)
         src = _read_file(path)
-        return URDFSource(xml=src.xml, label=entry.name, path=path, entry=entry)
-    path = Path(text).expanduser()
-    if path.exists() or text.endswith((".urdf", ".xml")) or os.sep in text:
-        return _read_file(path)
-    raise UnknownRobotError(text, available_robots())
+        src = URDFSource(xml=src.xml, label=entry.name, path=path, entry=entry)
+    else:
+        text = source.strip()
+        path = Path(text).expanduser()
+        if not (path.exists() or text.endswith((".urdf", ".xml", ".xacro")) or os.sep in text):
+            raise UnknownRobotError(text, available_robots())
+        src = _read_file(path)
+    start = src.path.parent if src.path is not None else None
+    src.search = PackageSearch.create(package_dirs, start=start, share=_share())
+    if is_xacro(src.path, src.xml):
+        _expand(src, xacro_args)
+    elif xacro_args:
+        raise URDFError(
+            "xacro_args were given, but this is not a xacro file (a .xacro file, or XML "
+            "declaring the xacro namespace); remove xacro_args",
+            source=src.label,
+        )
+    return src
+
+
+def _expand(src: URDFSource, xacro_args: Mapping[str, Any] | None) -> None:
+    """Replace ``src.xml`` (a xacro) by its URDF expansion."""
+    if src.path is None:
+        raise URDFError(
+            "this XML string is xacro: write it to a .xacro file and pass the path (its "
+            "includes are relative to a file)",
+            source=src.label,
+        )
+    try:
+        src.xml, _ = expand_xacro(src.path, xacro_args, src.search)
+    except XacroError as exc:
+        raise URDFError(str(exc), source=src.label) from None
+    src.xacro_args = dict(xacro_args or {})
 
 
 def _read_file(path: Path) -> URDFSource:
@@ -119,65 +183,6 @@ def _read_file(path: Path) -> URDFSource:
     return URDFSource(xml=xml, label=str(path), path=path.resolve())
 
 
-def _element_lines(xml: str) -> dict[tuple[str, str], int]:
-    """Map (tag, name attribute) -> line, using expat's position info."""
-    import xml.parsers.expat as expat
-
-    lines: dict[tuple[str, str], int] = {}
-    p = expat.ParserCreate()
-
-    def start(tag: str, attrs: dict[str, str]) -> None:
-        if "name" in attrs:
-            lines.setdefault((tag, attrs["name"]), p.CurrentLineNumber)
-
-    p.StartElementHandler = start
-    try:
-        p.Parse(xml, True)
-    except expat.ExpatError:
-        pass
-    return lines
-
-
-def _refuse_entities(xml: str, label: str) -> None:
-    """Raise URDFError when the XML declares entities (in a DOCTYPE) or references a DTD.
-
-    urdfdom (TinyXML) does not expand internal entities where Python's parser does: the two
-    would read different numbers from the same file, so such a file is refused outright.
-    """
-    import xml.parsers.expat as expat
-
-    p = expat.ParserCreate()
-    found: list[tuple[str, int]] = []
-
-    def entity(name: str, *args: object) -> None:
-        found.append((f"declares the entity {name!r}", p.CurrentLineNumber))
-        raise _StopParse
-
-    def doctype(name: str, sysid: str | None, pubid: str | None, internal: int) -> None:
-        if sysid or pubid:
-            found.append((f"references the external DTD {sysid or pubid!r}", p.CurrentLineNumber))
-            raise _StopParse
-
-    p.EntityDeclHandler = entity
-    p.StartDoctypeDeclHandler = doctype
-    try:
-        p.Parse(xml, True)
-    except (expat.ExpatError, _StopParse):
-        pass
-    if found:
-        what, line = found[0]
-        raise URDFError(
-            f"the DOCTYPE {what}: entities and DTDs are refused (urdfdom would read the file "
-            "differently); write the values out",
-            source=label,
-            line=line,
-        )
-
-
-class _StopParse(Exception):
-    pass
-
-
 def validate(src: URDFSource) -> URDFInfo:
     """Check that the XML is a URDF that describes a fixed-base kinematic tree.
 
@@ -185,9 +190,9 @@ def validate(src: URDFSource) -> URDFInfo:
         URDFError: with the reason and the line.
     """
     label = src.label
-    _refuse_entities(src.xml, label)
-    root = _parse_root(src.xml, label)
-    lines = _element_lines(src.xml)
+    refuse_entities(src.xml, label)
+    root = parse_root(src.xml, label)
+    lines = element_lines(src.xml)
     if root.tag != "robot":
         raise URDFError(
             f"the root element is <{root.tag}>, a URDF needs <robot name=...>", source=label, line=1
@@ -201,20 +206,9 @@ def validate(src: URDFSource) -> URDFInfo:
             continue  # e.g. <joint> inside a <transmission>
         joints.append(_read_joint(j, links, lines, label))
     _check_tree(joints, links, label)
+    _check_mimic(joints, label)
     meshes = [m.get("filename", "") for m in root.iter("mesh")]
     return URDFInfo(name=root.get("name", "robot"), joints=joints, links=links, meshes=meshes)
-
-
-def _parse_root(xml: str, label: str) -> ET.Element:
-    """The root element of ``xml``; URDFError with the line on malformed XML."""
-    try:
-        return ET.fromstring(xml)
-    except ET.ParseError as exc:
-        line, col = exc.position
-        reason = str(exc).split(":")[0]
-        raise URDFError(
-            f"malformed XML: {reason} (column {col}); fix the XML syntax", source=label, line=line
-        ) from None
 
 
 def _read_links(root: ET.Element, lines: dict[tuple[str, str], int], label: str) -> list[str]:
@@ -283,7 +277,7 @@ def _read_joint(
         parent.get("link", ""),
         child.get("link", ""),
         jline,
-        mimic.get("joint") if mimic is not None else None,
+        (mimic.get("joint") or "") if mimic is not None else None,
     )
 
 
@@ -397,6 +391,22 @@ def _check_limit(j: ET.Element, name: str, jtype: str, label: str, jline: int | 
             )
 
 
+def _check_mimic(joints: list[JointInfo], label: str) -> None:
+    """Every ``<mimic joint=...>`` names another moving joint of the file."""
+    moving = {j.name for j in joints if j.type in _MOVING}
+    for j in joints:
+        if j.mimic is None:
+            continue
+        if j.mimic == "" or j.mimic not in moving or j.mimic == j.name:
+            what = "itself" if j.mimic == j.name else f"{j.mimic!r}, which is no moving joint"
+            raise URDFError(
+                f"joint {j.name!r}: <mimic joint=...> names {what}; name the moving joint it "
+                f"follows (one of {sorted(moving - {j.name})[:8]}) or remove the <mimic>",
+                source=label,
+                line=j.line,
+            )
+
+
 def _check_tree(joints: list[JointInfo], links: list[str], label: str) -> None:
     """Every link but one (the base) is the child of exactly one joint."""
     children = [j.child for j in joints]
@@ -415,43 +425,43 @@ def _check_tree(joints: list[JointInfo], links: list[str], label: str) -> None:
 
 
 def package_dirs_for(src: URDFSource) -> list[str]:
-    """Folders in which ``package://`` URIs of ``src`` are looked up."""
-    dirs = []
-    try:
-        dirs.append(str(share_dir()))
-    except FileNotFoundError:
-        pass
-    if src.path is not None:
-        # a package:// root is usually two or three levels above the URDF
-        for parent in list(src.path.parents)[:4]:
-            dirs.append(str(parent))
-    return dirs
+    """Folders in which Pinocchio looks up ``package://`` URIs of ``src`` (parents of packages)."""
+    dirs = [str(p.parent) for p in src.search.found.values()]
+    return list(dict.fromkeys([*dirs, *map(str, _share())]))
+
+
+def _packages_used(info: URDFInfo) -> list[str]:
+    return list(
+        dict.fromkeys(
+            u[len("package://") :].split("/", 1)[0]
+            for u in info.meshes
+            if u.startswith("package://")
+        )
+    )
 
 
 def mesh_roots(
     src: URDFSource, info: URDFInfo, extra: Sequence[str | os.PathLike[str]] = ()
 ) -> list[Path]:
-    """The folders meshes of ``src`` may come from (real paths).
+    """The folders meshes of ``src`` may come from (real paths, each once).
 
-    The URDF's folder (the current directory for an XML string), every ancestor folder named
-    like a ``package://`` package it uses, the nearest ancestor with a ``package.xml`` (its
-    ROS package), the example-robot-data folder,
-    and ``extra`` plus the folders listed in ``$SUPERTWIST_MESH_ROOTS``.
+    The URDF's folder (the current directory for an XML string); the folder of every ROS
+    package it uses (``package://``, a xacro's ``$(find)``), found by ``src.search``; the
+    nearest enclosing folder with a ``package.xml`` (its own package); the folders given as
+    ``package_dirs``; the example-robot-data folder; and ``extra`` plus the folders listed in
+    ``$SUPERTWIST_MESH_ROOTS``.
     """
     base = src.path.parent if src.path is not None else Path.cwd()
     roots = [base]
-    pkgs = {
-        u[len("package://") :].split("/", 1)[0] for u in info.meshes if u.startswith("package://")
-    }
-    roots += [p for p in base.parents if p.name in pkgs]
+    for pkg in _packages_used(info):
+        src.search.find(pkg)
+    roots += list(src.search.found.values())
     roots += [p for p in [base, *base.parents] if (p / "package.xml").is_file()][:1]
-    try:
-        roots.append(share_dir() / "example-robot-data")
-    except FileNotFoundError:
-        pass
+    roots += list(src.search.package_dirs)
+    roots += [d / "example-robot-data" for d in _share()]
     env = [x for x in os.environ.get(MESH_ROOTS_ENV, "").split(os.pathsep) if x]
     roots += [Path(x).expanduser() for x in [*extra, *env]]
-    return [Path(os.path.realpath(r)) for r in roots]
+    return list(dict.fromkeys(Path(os.path.realpath(r)) for r in roots))
 
 
 def check_meshes(
@@ -461,16 +471,17 @@ def check_meshes(
 
     Returns:
         ``(resolved, problems)``: URI -> real path of the meshes that may be loaded, and one
-        ``"URI: reason"`` per mesh that is missing or refused.
+        ``"URI: reason"`` per mesh that is missing or refused (the reason names the roots).
     """
     base = src.path.parent if src.path is not None else Path.cwd()
-    pkg_dirs = [Path(d) for d in package_dirs_for(src)]
     roots = mesh_roots(src, info, extra_roots)
+    searched = src.search.describe()
     resolved: dict[str, str] = {}
     problems: list[str] = []
     for uri in dict.fromkeys(info.meshes):
         try:
-            resolved[uri] = str(resolve_mesh(uri, base, pkg_dirs, roots, MAX_MESH_BYTES))
+            path = resolve_mesh(uri, base, src.search.find, roots, MAX_MESH_BYTES, searched)
+            resolved[uri] = str(path)
         except (ValueError, OSError) as exc:
             problems.append(f"{uri}: {exc}")
     return resolved, problems

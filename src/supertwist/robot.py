@@ -31,15 +31,14 @@ from ._arm_model import (
     visual_loader,
 )
 from ._arm_model import joint_kind as _joint_kind
+from ._grippers import chain_end_frame
 from ._inertia import perturbed_model
 from .errors import ConfigError, MissingMeshWarning, URDFError
-from .robots import srdf_posture
+from .robots import RobotOrigin, srdf_posture
 
 __all__ = ["Robot", "load_robot"]
 
 FloatArray = np.ndarray
-
-_TOOL_HINTS = ("tcp", "tool", "end_effector", "ee", "flange", "hand", "tip")
 
 
 class Robot:
@@ -63,6 +62,8 @@ class Robot:
         visual_loader: Callable[[], pin.GeometryModel | None] | None = None,
         tool_frame: str | None = None,
         locked_joints: Sequence[str] = (),
+        lock_reasons: Mapping[str, str] | None = None,
+        origin: RobotOrigin | None = None,
     ) -> None:
         for j in range(1, model.njoints):
             jm = model.joints[j]
@@ -78,6 +79,10 @@ class Robot:
         self._visual_model: pin.GeometryModel | None = None
         self._visual_loaded = False
         self.locked_joints: tuple[str, ...] = tuple(locked_joints)
+        #: locked joint -> why (``"gripper"``, ``"mimic"``, ``"requested"``, ...)
+        self.lock_reasons: dict[str, str] = dict(lock_reasons or {})
+        #: where the robot came from (absolute path, ROS packages, xacro arguments), or None
+        self.origin: RobotOrigin | None = origin
         kinds = [_joint_kind(model.joints[j]) for j in range(1, model.njoints)]
         self._kinds = tuple(kinds)
         idx_q = np.array([model.joints[j].idx_q for j in range(1, model.njoints)], dtype=int)
@@ -106,7 +111,7 @@ class Robot:
         else:
             ref = self._check(reference_posture, "reference_posture")
         self._reference_posture = ref
-        self._tool_frame = tool_frame or self._guess_tool_frame()
+        self._tool_frame = tool_frame or chain_end_frame(model)
         if not model.existFrame(self._tool_frame):
             raise URDFError(f"tool frame {self._tool_frame!r} does not exist in the model")
 
@@ -198,37 +203,39 @@ class Robot:
         self.__dict__.update(state)
         self._data = self._model.createData()
 
-    def _guess_tool_frame(self) -> str:
-        m = self._model
-        last = m.njoints - 1
-        frames = [
-            f
-            for f in m.frames
-            if f.parentJoint == last and f.type in (pin.FrameType.BODY, pin.FrameType.OP_FRAME)
-        ]
-        if not frames:
-            return m.names[last]
-        for hint in _TOOL_HINTS:
-            for f in reversed(frames):
-                if hint in f.name.lower() and "finger" not in f.name.lower():
-                    return str(f.name)
-        # deepest frame attached to the last joint: the one farthest from the joint
-        far = max(frames, key=lambda f: float(np.linalg.norm(f.placement.translation)))
-        return str(far.name)
-
     # ------------------------------------------------------------------ coordinates
     def _check(self, x: Any, what: str, n: int | None = None) -> FloatArray:
         n = self.dof if n is None else n
         arr = np.asarray(x, dtype=float)
         if arr.shape != (n,):
+            hint = ""
+            if self._has_cont and arr.shape == (self._model.nq,):
+                hint = (
+                    f": this looks like a Pinocchio configuration (model.nq = {self._model.nq}: "
+                    "each continuous joint is stored as cos, sin); pass joint angles, or "
+                    "convert with robot.config_to_q(q_pin)"
+                )
             raise ConfigError(
                 f"{what} must have shape ({n},), one value per joint of {self.name} "
-                f"({', '.join(self.joint_names)}); got shape {arr.shape}"
+                f"({', '.join(self.joint_names)}); got shape {arr.shape}{hint}"
             )
         if not np.all(np.isfinite(arr)):
             bad = [self.joint_names[i] for i in np.flatnonzero(~np.isfinite(arr))]
             raise ConfigError(f"{what} has non-finite values at joints {bad}: {arr}")
         return arr
+
+    def q_to_config(self, q: Any) -> FloatArray:
+        """Joint angles (n,) -> the Pinocchio configuration (``model.nq``,) for raw Pinocchio calls.
+
+        With continuous joints ``robot.model.nq > robot.dof`` (Pinocchio stores each as cos,
+        sin), so ``pin.crba(robot.model, data, q)`` needs ``robot.q_to_config(q)``, not ``q``;
+        velocities and torques keep one entry per joint (``model.nv == robot.dof``).
+        """
+        return self.to_pinocchio(q)
+
+    def config_to_q(self, q_pin: Any, near: Any = None) -> FloatArray:
+        """Pinocchio configuration (``model.nq``,) -> joint angles (n,): :meth:`from_pinocchio`."""
+        return self.from_pinocchio(q_pin, near)
 
     def to_pinocchio(self, q: Any) -> FloatArray:
         """Joint angles (n,) -> Pinocchio configuration (nq,) (cos/sin for continuous joints)."""
@@ -333,6 +340,8 @@ class Robot:
             visual_loader=self._visual_loader,
             tool_frame=self._tool_frame,
             locked_joints=self.locked_joints,
+            lock_reasons=self.lock_reasons,
+            origin=self.origin,
         )
         return r
 
@@ -368,24 +377,36 @@ def load_robot(
     *,
     tip: str | None = None,
     mesh_roots: Sequence[str | os.PathLike[str]] = (),
+    package_dirs: Sequence[str | os.PathLike[str]] = (),
+    xacro_args: Mapping[str, Any] | None = None,
 ) -> Robot:
     """Load a fixed-base serial arm.
 
     Args:
         source: an example-robot-data name (see :func:`supertwist.available_robots`), a path to
-            a ``.urdf`` file, or a URDF XML string.
-        lock_joints: names of joints to lock at the reference posture. ``None`` applies the
-            default rule: for a named robot, gripper joints (names containing ``finger``,
-            ``gripper`` or ``jaw``) are locked; for any robot, ``<mimic>`` joints are locked
-            (a mimic joint is not an independent degree of freedom). An explicit list replaces the
-            gripper rule; mimic joints are always locked.
+            a ``.urdf`` or ``.xacro`` file, or a URDF XML string.
+        lock_joints: joints to lock at the reference posture: names or glob patterns
+            (``"*finger*"``), each matching at least one joint. ``None`` applies the default
+            rule: the gripper found by structure is locked (``<mimic>`` joints, the joint they
+            follow, and the joints past the arm's flange that end in fingers; see
+            :mod:`supertwist._grippers`). An explicit list replaces the gripper rule; mimic
+            joints are always locked (a mimic joint is not an independent degree of freedom).
         gravity: magnitude of gravity [m/s^2] along world -z.
-        tip: name of a frame (link); keeps the chain from the base to that frame and locks every
-            other joint. This is how to take a serial arm out of a tree.
+        tip: name of a frame (link); keeps the chain from the base to that frame, locks every
+            other joint, and makes it the tool frame. This is how to take a serial arm out of
+            a tree. Default tool: the flange side of a locked gripper (a frame named like a
+            tool, else the flange link), else the frame at the end of the chain.
         mesh_roots: extra folders meshes may be loaded from. By default a mesh must resolve
-            inside the URDF's folder or its own package (or example-robot-data, or a folder
-            of ``$SUPERTWIST_MESH_ROOTS``), be a regular file and at most 64 MiB; other meshes
-            are not loaded (a :class:`~supertwist.MissingMeshWarning` says why).
+            inside the URDF's folder, a ROS package it uses, a folder of ``package_dirs`` (or
+            example-robot-data, or a folder of ``$SUPERTWIST_MESH_ROOTS``), be a regular file
+            and at most 64 MiB; other meshes are not loaded (a
+            :class:`~supertwist.MissingMeshWarning` says why and names the roots).
+        package_dirs: folders searched first for the ROS packages of ``package://`` URIs and
+            of a xacro's ``$(find pkg)``; then the folders above the file (the nearest
+            ``package.xml`` naming the package), ``$ROS_PACKAGE_PATH`` and
+            ``$AMENT_PREFIX_PATH`` (:mod:`supertwist.robots.packages`).
+        xacro_args: arguments of a xacro file (``<xacro:arg>``), e.g. ``{"prefix": "L_"}``;
+            needs the ``xacro`` extra.
 
     Returns:
         The Robot. Missing mesh files give a :class:`~supertwist.MissingMeshWarning` (dynamics
@@ -400,15 +421,15 @@ def load_robot(
     """
     if not (np.isfinite(gravity) and gravity >= 0):
         raise ConfigError(f"gravity must be a finite magnitude >= 0 [m/s^2], got {gravity}")
-    src = _urdf.resolve_source(source)
+    src = _urdf.resolve_source(source, package_dirs, xacro_args)
     info = _urdf.validate(src)
     links = second_reader(src)
     for link_name, inertial in links.items():
         check_link_inertia(link_name, inertial, src.label)
     full = full_model(src, gravity)
     cross_check(full, links, src.label)
-    locked, tool_frame = joints_to_lock(full, src, info, lock_joints, tip)
-    locked_ids = [full.getJointId(nm) for nm in locked]
+    plan = joints_to_lock(full, src, info, lock_joints, tip)
+    locked_ids = [full.getJointId(nm) for nm in plan.locked]
     check_serial(full, set(locked_ids), src.label)
     if len(locked_ids) == full.njoints - 1:
         raise URDFError("every joint is locked: nothing is left to control", source=src.label)
@@ -418,22 +439,34 @@ def load_robot(
     model = reduced_model(full, locked_ids, q_ref_full, info.name)
     ref = reference_angles(full, model, q_ref_full)
     check_mass_matrix(model, src.label)
-
-    resolved, missing = _urdf.check_meshes(src, info, mesh_roots)
-    if missing:
-        warnings.warn(
-            f"{src.label}: {len(missing)} mesh file(s) not found or refused (first: "
-            f"{missing[0]}); dynamics are unaffected, the 3D view will use primitive shapes",
-            MissingMeshWarning,
-            stacklevel=2,
-        )
-
+    resolved, missing = _checked_meshes(src, info, mesh_roots)
     label = src.entry.name if src.entry is not None else info.name
     return Robot(
         model,
         name=label,
         reference_posture=ref,
         visual_loader=visual_loader(src, missing, locked_ids, q_ref_full, resolved),
-        tool_frame=tool_frame,
-        locked_joints=locked,
+        tool_frame=plan.tool_frame,
+        locked_joints=plan.locked,
+        lock_reasons=plan.reasons,
+        origin=RobotOrigin(
+            src.entry.name if src.entry is not None else str(src.path or src.label),
+            {k: str(v) for k, v in src.search.found.items()},
+            src.xacro_args,
+        ),
     )
+
+
+def _checked_meshes(
+    src: _urdf.URDFSource, info: _urdf.URDFInfo, mesh_roots: Sequence[str | os.PathLike[str]]
+) -> tuple[dict[str, str], list[str]]:
+    """The meshes that may be loaded; a MissingMeshWarning for the others (naming the roots)."""
+    resolved, missing = _urdf.check_meshes(src, info, mesh_roots)
+    if missing:
+        warnings.warn(
+            f"{src.label}: {len(missing)} mesh file(s) not found or refused (first: "
+            f"{missing[0]}); dynamics are unaffected, the 3D view will use primitive shapes",
+            MissingMeshWarning,
+            stacklevel=3,
+        )
+    return resolved, missing
