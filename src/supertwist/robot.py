@@ -386,21 +386,18 @@ def load_robot(
         source: an example-robot-data name (see :func:`supertwist.available_robots`), a path to
             a ``.urdf`` or ``.xacro`` file, or a URDF XML string.
         lock_joints: joints to lock at the reference posture: names or glob patterns
-            (``"*finger*"``), each matching at least one joint. ``None`` applies the default
-            rule: the gripper found by structure is locked (``<mimic>`` joints, the joint they
-            follow, and the joints past the arm's flange that end in fingers; see
-            :mod:`supertwist._grippers`). An explicit list replaces the gripper rule; mimic
-            joints are always locked (a mimic joint is not an independent degree of freedom).
+            (``"*finger*"``), each matching a joint. ``None``: the gripper found by structure
+            (:mod:`supertwist._grippers`). An explicit list replaces that rule; ``<mimic>``
+            joints are always locked (they are no independent degrees of freedom).
         gravity: magnitude of gravity [m/s^2] along world -z.
         tip: name of a frame (link); keeps the chain from the base to that frame, locks every
             other joint, and makes it the tool frame. This is how to take a serial arm out of
             a tree. Default tool: the flange side of a locked gripper (a frame named like a
             tool, else the flange link), else the frame at the end of the chain.
-        mesh_roots: extra folders meshes may be loaded from. By default a mesh must resolve
-            inside the URDF's folder, a ROS package it uses, a folder of ``package_dirs`` (or
-            example-robot-data, or a folder of ``$SUPERTWIST_MESH_ROOTS``), be a regular file
-            and at most 64 MiB; other meshes are not loaded (a
-            :class:`~supertwist.MissingMeshWarning` says why and names the roots).
+        mesh_roots: extra folders meshes may come from. A mesh must resolve inside the
+            URDF's folder, a ROS package it uses, ``package_dirs``, example-robot-data or
+            ``$SUPERTWIST_MESH_ROOTS``, and be a regular file of at most 64 MiB; others are
+            not loaded (a :class:`~supertwist.MissingMeshWarning` names the roots).
         package_dirs: folders searched first for the ROS packages of ``package://`` URIs and
             of a xacro's ``$(find pkg)``; then the folders above the file (the nearest
             ``package.xml`` naming the package), ``$ROS_PACKAGE_PATH`` and
