@@ -406,14 +406,13 @@ def load_robot(
             needs the ``xacro`` extra.
 
     Returns:
-        The Robot. Missing mesh files give a :class:`~supertwist.MissingMeshWarning` (dynamics
-        do not need them).
+        The Robot (missing meshes only warn: dynamics do not need them).
 
     Raises:
-        URDFError: unreadable or invalid URDF, physically impossible inertial parameters or
-            ones that Pinocchio read differently from the second reader (naming the link and
-            the value), a singular inertia matrix, a tree that is not serial (naming the
-            branching joint), a floating base, unknown joint or frame names.
+        URDFError: an unreadable or invalid URDF or xacro, impossible inertial parameters or
+            ones Pinocchio read differently from a second reader (naming the link and value),
+            a singular inertia matrix, a tree that is not serial (naming the branching joint),
+            a floating base, unknown joint or frame names.
         UnknownRobotError: a name that is neither built in nor a file.
     """
     if not (np.isfinite(gravity) and gravity >= 0):
