@@ -436,10 +436,9 @@ def load_robot(
     ref = reference_angles(full, model, q_ref_full)
     check_mass_matrix(model, src.label)
     resolved, missing = _checked_meshes(src, info, mesh_roots)
-    label = src.entry.name if src.entry is not None else info.name
     return Robot(
         model,
-        name=label,
+        name=src.entry.name if src.entry is not None else info.name,
         reference_posture=ref,
         visual_loader=visual_loader(src, missing, locked_ids, q_ref_full, resolved),
         tool_frame=plan.tool_frame,
