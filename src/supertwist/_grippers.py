@@ -22,6 +22,7 @@ from __future__ import annotations
 import fnmatch
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -33,6 +34,7 @@ __all__ = [
     "Gripper",
     "TOOL_HINTS",
     "chain_end_frame",
+    "describe_robot",
     "find_gripper",
     "match_joints",
     "tool_link",
@@ -179,3 +181,27 @@ def chain_end_frame(model: pin.Model) -> str:
                 return str(f.name)
     far = max(frames, key=lambda f: float(np.linalg.norm(f.placement.translation)))
     return str(far.name)
+
+
+def describe_robot(robot: Any) -> list[str]:
+    """What was locked and why, which frame is the tool, where the ROS packages came from.
+
+    Args:
+        robot: a :class:`~supertwist.Robot` (its ``lock_reasons``, ``tool_frame``, ``origin``).
+
+    Returns:
+        Lines such as ``"locked     finger_joint, ... (gripper)"`` and ``"tool frame flange"``.
+    """
+    lines = []
+    by_reason: dict[str, list[str]] = {}
+    for name, why in robot.lock_reasons.items():
+        by_reason.setdefault(why, []).append(name)
+    for why, names in by_reason.items():
+        lines.append(f"locked     {', '.join(names)} ({why})")
+    if not robot.lock_reasons:
+        lines.append("locked     nothing")
+    lines.append(f"tool frame {robot.tool_frame}")
+    if robot.origin is not None:
+        for pkg, folder in robot.origin.packages.items():
+            lines.append(f"package    {pkg}: {folder}")
+    return lines

@@ -62,6 +62,7 @@ class RunOutput:
     result: SimResult
     metrics: Metrics
     figures: list[Path]
+    robot: Any = None
 
 
 def _write_text(path: Path, text: str) -> None:
@@ -232,7 +233,7 @@ def _run_into(
         commit(stage, d)  # the result is complete; the figures were not all drawn
         raise
     commit(stage, d)
-    return RunOutput(d, result, metrics, [d / "figures" / p.name for p in figs])
+    return RunOutput(d, result, metrics, [d / "figures" / p.name for p in figs], sc.robot)
 
 
 def _save_partial(partial: SimResult | None, stage: Path, d: Path, why: str) -> None:
@@ -259,6 +260,11 @@ def print_summary(out: RunOutput, stream: Any = None) -> None:
         f"{m.wall_time_s:.2f} s wall, {m.steps_per_s:,.0f} steps/s)",
         file=stream,
     )
+    if out.robot is not None:
+        from ._grippers import describe_robot
+
+        for line in describe_robot(out.robot):
+            print(line, file=stream)
     print(f"window     t in [{m.window[0]:g}, {m.window[1]:g}] s", file=stream)
     print(f"rms error                      {fmt(m.rms_error)} rad", file=stream)
     print(f"max error                      {fmt(m.max_error)} rad", file=stream)

@@ -7,7 +7,7 @@ import warnings
 from typing import Any
 
 from ..errors import SupertwistError
-from .args import positive_int
+from .args import add_robot_options, positive_int
 
 
 def _cmd_robots(args: argparse.Namespace) -> int:
@@ -24,7 +24,14 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
 
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        robot = load_robot(args.source, gravity=args.gravity)
+        robot = load_robot(
+            args.source,
+            lock_joints=args.lock,
+            gravity=args.gravity,
+            tip=args.tip,
+            package_dirs=args.package_dir,
+            xacro_args=dict(args.xacro_arg),
+        )
     against = paper_reference(robot) if args.against == "paper" else None
     if against is not None and robot.dof != 2:
         raise SupertwistError(f"--against paper needs a 2-DOF arm; {robot.name} has {robot.dof}")
@@ -33,9 +40,10 @@ def _cmd_check_model(args: argparse.Namespace) -> int:
     print(f"dof        {robot.dof}")
     print(f"total mass {robot.total_mass:.4f} kg (moving links)")
     print(f"gravity    {args.gravity} m/s^2 along -z")
-    if robot.locked_joints:
-        print(f"locked     {', '.join(robot.locked_joints)}")
-    print(f"tool frame {robot.tool_frame}")
+    from .._grippers import describe_robot
+
+    for line in describe_robot(robot):
+        print(line)
     lim = robot.position_limits
     print(f"\n{'joint':24s} {'type':10s} {'lower':>9s} {'upper':>9s} {'vel':>8s} {'effort':>8s}")
     for i, name in enumerate(robot.joint_names):
@@ -62,7 +70,7 @@ def register(sub: Any) -> None:
     s.set_defaults(func=_cmd_robots)
 
     s = sub.add_parser("check-model", help="check the dynamics identities of a URDF")
-    s.add_argument("source", help="robot name, path to a .urdf, or URDF XML")
+    s.add_argument("source", help="robot name, path to a .urdf or .xacro, or URDF XML")
     s.add_argument("--against", choices=["paper"], help="compare with the paper's closed form")
     s.add_argument(
         "--gravity",
@@ -72,4 +80,5 @@ def register(sub: Any) -> None:
     )
     s.add_argument("--samples", type=positive_int, default=200, help="number of random states")
     s.add_argument("--seed", type=int, default=0)
+    add_robot_options(s)
     s.set_defaults(func=_cmd_check_model)

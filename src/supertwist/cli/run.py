@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .args import positive_int
+from .args import add_robot_options, positive_int, robot_overrides
 
 
 def _cmd_run(args: argparse.Namespace) -> int:
@@ -14,7 +14,7 @@ def _cmd_run(args: argparse.Namespace) -> int:
     from ..run import print_summary, run_scenario
 
     out = args.out if args.out is not None else f"results/{Path(args.scenario).stem}"
-    overrides = list(args.set)
+    overrides = [*args.set, *robot_overrides(args)]
     if args.record_every is not None:
         overrides.append(f"record_every={args.record_every}")
     res = run_scenario(
@@ -53,6 +53,7 @@ def register(sub: Any) -> None:
         metavar="K",
         help="record one control period in K (less memory for long runs; default 1)",
     )
+    add_robot_options(s)
     s.set_defaults(func=_cmd_run)
 
     # view: browser 3D playback (supertwist.viz imports meshcat, so only when called)
@@ -92,7 +93,9 @@ def _cmd_run_as(args: argparse.Namespace) -> int:
         from ..scenarios import load_scenario
 
         args.out = args.out or f"results/{Path(args.scenario).stem}-{args.controller}"
-        sc = load_scenario(args.scenario, args.set)
+        sc = load_scenario(args.scenario, [*args.set, *robot_overrides(args)])
         sc.controller = sc.make_controller(args.controller)
         args.scenario, args.set = sc, []
+        args.lock = args.tip = None
+        args.package_dir, args.xacro_arg = [], []
     return _cmd_run(args)

@@ -23,6 +23,7 @@ from ..control.laws.baselines import BASELINE_DEFAULTS
 from ..control.registry import make_controller
 from ..errors import ConfigError, MissingMeshWarning
 from ..robot import Robot, load_robot
+from ..robots import robot_entry
 from ..sim.disturbances import DisturbanceFn, disturbance_from_config
 from ..sim.result import available_memory
 from ..sim.sensor import Sensor
@@ -255,21 +256,39 @@ def _nominal_robot(
         "gravity": float(robot_cfg.get("gravity", 9.81)),
         "lock_joints": robot_cfg.get("lock_joints"),
         "tip": robot_cfg.get("tip"),
+        "package_dirs": robot_cfg.get("package_dirs"),
+        "xacro_args": robot_cfg.get("xacro_args"),
     }
-    lock = spec["lock_joints"]
-    key = (spec["source"], spec["gravity"], None if lock is None else tuple(lock), spec["tip"])
-    if cache is not None and key in cache:
-        return cache[key], spec
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", MissingMeshWarning)
-        robot = load_robot(
-            spec["source"],
-            lock_joints=spec["lock_joints"],
-            gravity=spec["gravity"],
-            tip=spec["tip"],
-        )
-    if cache is not None:
-        cache[key] = robot
+    if isinstance(spec["package_dirs"], str):
+        spec["package_dirs"] = [spec["package_dirs"]]
+    lock, dirs, xargs = spec["lock_joints"], spec["package_dirs"], spec["xacro_args"]
+    key = (
+        spec["source"], spec["gravity"], None if lock is None else tuple(lock), spec["tip"],
+        tuple(dirs or ()), tuple(sorted((xargs or {}).items())),
+    )  # fmt: skip
+    robot = cache.get(key) if cache is not None else None
+    if robot is None:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", MissingMeshWarning)
+            robot = load_robot(
+                spec["source"],
+                lock_joints=spec["lock_joints"],
+                gravity=spec["gravity"],
+                tip=spec["tip"],
+                package_dirs=dirs or (),
+                xacro_args=xargs,
+            )
+        if cache is not None:
+            cache[key] = robot
+    origin = robot.origin
+    if (
+        origin is not None
+        and robot_entry(spec["source"]) is None
+        and origin.source != spec["source"]
+    ):
+        # a file: record its absolute path and the package folders used (loads from anywhere)
+        spec["source"] = origin.source
+        spec["package_dirs"] = list(dict.fromkeys([*(dirs or ()), *origin.package_dirs])) or None
     return robot, spec
 
 

@@ -15,14 +15,14 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError
-from ..robots import read_regular_file
+from ..robots import available_robots, read_regular_file
 
 if sys.version_info >= (3, 11):
     import tomllib
 else:  # pragma: no cover
     import tomli as tomllib
 
-__all__ = ["builtin_scenarios", "load_config", "parse_overrides"]
+__all__ = ["anchor_paths", "builtin_scenarios", "load_config", "parse_overrides"]
 
 TOP_KEYS = {
     "name",
@@ -45,7 +45,7 @@ TOP_KEYS = {
 }
 #: largest scenario file read [bytes]
 MAX_SCENARIO_BYTES = 4 * 2**20
-ROBOT_KEYS = {"source", "gravity", "lock_joints", "tip"}
+ROBOT_KEYS = {"source", "gravity", "lock_joints", "tip", "package_dirs", "xacro_args"}
 PLANT_KEYS = {"mass_scale", "inertia_scale", "payload", "relative", "seed"}
 INITIAL_KEYS = {"q0", "v0", "q0_offset"}
 
@@ -130,6 +130,30 @@ def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
         raise ConfigError(f"{label}: invalid TOML: {exc}") from None
 
 
+def anchor_paths(cfg: dict[str, Any], folder: Path) -> None:
+    """Make the relative paths of a scenario file absolute, taken from the file's ``folder``.
+
+    ``[robot] source`` (when it is a path, not a robot name or XML) and ``[robot]
+    package_dirs``; ``--set`` overrides, applied later, stay relative to the current directory.
+    """
+    robot = cfg.get("robot")
+    if not isinstance(robot, dict):
+        return
+    src = robot.get("source")
+    if isinstance(src, str) and src.strip() and not src.lstrip().startswith("<"):
+        if src not in available_robots() and not Path(src).expanduser().is_absolute():
+            robot["source"] = str(folder / src)
+    dirs = robot.get("package_dirs")
+    if isinstance(dirs, str):
+        dirs = [dirs]
+    if isinstance(dirs, list):
+        robot["package_dirs"] = [
+            str(folder / d) if isinstance(d, str) and not Path(d).expanduser().is_absolute()
+            else d
+            for d in dirs
+        ]  # fmt: skip
+
+
 def check_table(table: Any, valid: set[str], where: str) -> dict[str, Any]:
     if not isinstance(table, dict):
         raise ConfigError(f"[{where}] must be a table, got {table!r}")
@@ -155,6 +179,8 @@ def load_config(
         ConfigError: unknown name, missing file, invalid TOML, malformed override.
     """
     cfg, label = _read(name_or_toml)
+    if not (isinstance(name_or_toml, str) and name_or_toml in builtin_scenarios()):
+        anchor_paths(cfg, Path(label).resolve().parent)
     if overrides:
         over = parse_overrides(overrides) if isinstance(overrides, list) else overrides
         cfg = _merge(cfg, over)

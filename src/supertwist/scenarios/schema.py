@@ -152,6 +152,11 @@ TOP = {
 }  # fmt: skip
 ROBOT = {
     "source": STR, "gravity": NONNEG, "lock_joints": STR | list_of(STR), "tip": STR,
+    "package_dirs": STR | list_of(STR),
+    "xacro_args": Type(
+        "a table {name = string, number or boolean}",
+        lambda v: isinstance(v, dict) and all(isinstance(x, str | int | float) for x in v.values()),
+    ),
 }  # fmt: skip
 PLANT = {
     "mass_scale": SCALE, "inertia_scale": SCALE, "payload": PAYLOAD,

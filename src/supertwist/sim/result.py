@@ -118,7 +118,9 @@ class SimResult:
         """Rebuild the nominal :class:`~supertwist.Robot` from ``meta["robot"]``.
 
         ``meta["robot"]`` holds the keyword arguments of :func:`~supertwist.load_robot`
-        (``source``, ``gravity``, ``lock_joints``, ``tip``).
+        (``source``, ``gravity``, ``lock_joints``, ``tip``, ``package_dirs``, ``xacro_args``);
+        a run of a scenario file records the file's absolute path and the package folders it
+        used, so this works from any directory.
         """
         from ..robot import load_robot
 
@@ -130,6 +132,8 @@ class SimResult:
             lock_joints=spec.get("lock_joints"),
             gravity=float(spec.get("gravity", 9.81)),
             tip=spec.get("tip"),
+            package_dirs=spec.get("package_dirs") or (),
+            xacro_args=spec.get("xacro_args"),
         )
 
     def save(self, directory: str | Path) -> Path:
