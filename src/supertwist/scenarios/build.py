@@ -281,11 +281,8 @@ def _nominal_robot(
         if cache is not None:
             cache[key] = robot
     origin = robot.origin
-    if (
-        origin is not None
-        and robot_entry(spec["source"]) is None
-        and origin.source != spec["source"]
-    ):
+    is_file = robot_entry(spec["source"]) is None and not spec["source"].lstrip().startswith("<")
+    if origin is not None and is_file:
         # a file: record its absolute path and the package folders used (loads from anywhere)
         spec["source"] = origin.source
         spec["package_dirs"] = list(dict.fromkeys([*(dirs or ()), *origin.package_dirs])) or None

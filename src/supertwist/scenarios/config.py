@@ -9,6 +9,7 @@ applies overrides; :mod:`supertwist.scenarios.build` turns it into a
 from __future__ import annotations
 
 import copy
+import os
 import sys
 from importlib import resources
 from pathlib import Path
@@ -142,13 +143,13 @@ def anchor_paths(cfg: dict[str, Any], folder: Path) -> None:
     src = robot.get("source")
     if isinstance(src, str) and src.strip() and not src.lstrip().startswith("<"):
         if src not in available_robots() and not Path(src).expanduser().is_absolute():
-            robot["source"] = str(folder / src)
+            robot["source"] = os.path.normpath(folder / src)
     dirs = robot.get("package_dirs")
     if isinstance(dirs, str):
         dirs = [dirs]
     if isinstance(dirs, list):
         robot["package_dirs"] = [
-            str(folder / d) if isinstance(d, str) and not Path(d).expanduser().is_absolute()
+            os.path.normpath(folder / d) if isinstance(d, str) and not Path(d).expanduser().is_absolute()
             else d
             for d in dirs
         ]  # fmt: skip
