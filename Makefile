@@ -45,6 +45,7 @@ format: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/run_benchmarks.py
 	$(PY) benchmarks/sweep_benchmark.py
+	$(PY) benchmarks/startup_benchmark.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .ruff_cache .mypy_cache docs/_build docs/api

@@ -23,7 +23,6 @@ from collections.abc import Mapping, Sequence
 from typing import Any, ClassVar, Literal, cast, get_args
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..errors import ConfigError
 from ..registry import Registry
@@ -411,6 +410,8 @@ class Spline(Trajectory):
         self.waypoints = w
         self.bc_type: BoundaryCondition = bc_type
         extrapolate: bool | Literal["periodic"] = "periodic" if bc_type == "periodic" else False
+        from scipy.interpolate import CubicSpline  # imported here: scipy costs ~0.5 s to import
+
         self._pp = CubicSpline(t, w, axis=0, bc_type=bc_type, extrapolate=extrapolate)
         self._dpp = self._pp.derivative(1)
         self._ddpp = self._pp.derivative(2)
