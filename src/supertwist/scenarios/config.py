@@ -149,8 +149,8 @@ def anchor_paths(cfg: dict[str, Any], folder: Path) -> None:
         dirs = [dirs]
     if isinstance(dirs, list):
         robot["package_dirs"] = [
-            os.path.normpath(folder / d) if isinstance(d, str) and not Path(d).expanduser().is_absolute()
-            else d
+            d if not isinstance(d, str) or Path(d).expanduser().is_absolute()
+            else os.path.normpath(folder / d)
             for d in dirs
         ]  # fmt: skip
 
