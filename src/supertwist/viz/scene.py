@@ -5,7 +5,15 @@ page, see :mod:`supertwist.viz.static`). Scene paths:
 
 * ``/supertwist/robot/visuals/*``: the robot at the actual configuration q;
 * ``/supertwist/ghost/visuals/*``: the same geometry, translucent, at the desired q_des;
-* ``/supertwist/paths/actual`` and ``/supertwist/paths/desired``: end-effector paths (lines).
+* ``/supertwist/paths/actual`` and ``/supertwist/paths/desired``: end-effector paths (lines);
+* ``/supertwist/floor``: a floor grid under the motion, at the base's height (z = 0).
+
+The ghost's material does not write depth and is drawn with a polygon offset away from the
+camera, so where it coincides with the robot (a run that tracks) the robot is drawn, in its own
+colours, instead of the two flickering against each other (z-fighting); the ghost shows where
+the desired pose leaves the actual one. MeshCat's own 20 m grid is hidden: the floor grid here is
+only as large as the motion, so no line of it passes behind the camera (software renderers drop
+such lines, leaving a few far ones that look like a floor seen edge-on).
 """
 
 from __future__ import annotations
@@ -32,6 +40,8 @@ __all__ = [
     "BACKGROUND_BOTTOM",
     "BACKGROUND_TOP",
     "DESIRED_PATH_COLOR",
+    "FLOOR_COLOR",
+    "GHOST_MATERIAL",
     "GHOST_RGBA",
     "RobotScene",
     "animation_samples",
@@ -41,6 +51,15 @@ __all__ = [
 ROOT = "supertwist"
 #: Colour and opacity of the ghost robot drawn at q_des (RGBA in 0..1).
 GHOST_RGBA = (0.2, 0.55, 1.0, 0.35)
+#: three.js material settings of the ghost: no depth writes, pushed behind where coincident
+GHOST_MATERIAL = {
+    "depthWrite": False,
+    "polygonOffset": True,
+    "polygonOffsetFactor": 2.0,
+    "polygonOffsetUnits": 8.0,
+}
+#: Colour of the floor grid (0xRRGGBB).
+FLOOR_COLOR = 0x9A9FA8
 #: Colour of the recorded end-effector path (0xRRGGBB).
 ACTUAL_PATH_COLOR = 0xE4572E
 #: Colour of the desired end-effector path (0xRRGGBB).
@@ -159,6 +178,50 @@ class _TintedVisualizer(MeshcatVisualizer):  # type: ignore[misc]
         return super().loadMeshFromFile(geometry_object)
 
 
+class _GhostWindow:
+    """A meshcat window that gives every material it forwards :data:`GHOST_MATERIAL`."""
+
+    def __init__(self, window: object) -> None:
+        self.window = window
+
+    def send(self, command: object) -> None:
+        material = getattr(getattr(command, "object", None), "material", None)
+        if material is not None:
+            material.properties.update(GHOST_MATERIAL)
+        self.window.send(command)  # type: ignore[attr-defined]
+
+    def __getattr__(self, name: str) -> object:
+        return getattr(self.window, name)
+
+
+def _nice_step(span: float) -> float:
+    """A round grid spacing [m] giving about 10 cells over ``span`` [m]."""
+    raw = span / 10.0
+    for step in (0.01, 0.02, 0.05, 0.1, 0.2, 0.25, 0.5, 1.0, 2.0, 5.0):
+        if step >= raw:
+            return step
+    return 10.0
+
+
+def floor_lines(center: np.ndarray, half: float) -> np.ndarray:
+    """Endpoints (3, 2 K) of a square floor grid at z = 0 around ``center`` (x, y) [m].
+
+    Args:
+        center: the grid's centre; its x and y are rounded to the spacing, z is ignored.
+        half: half the side of the square [m].
+    """
+    step = _nice_step(2 * half)
+    cx, cy = (np.round(np.asarray(center, float)[:2] / step) * step).tolist()
+    k = int(np.ceil(half / step))
+    ticks = np.arange(-k, k + 1) * step
+    lo, hi = -k * step, k * step
+    pts = []
+    for u in ticks:
+        pts += [(cx + u, cy + lo, 0.0), (cx + u, cy + hi, 0.0)]
+        pts += [(cx + lo, cy + u, 0.0), (cx + hi, cy + u, 0.0)]
+    return np.array(pts, dtype=np.float32).T
+
+
 @dataclass(frozen=True)
 class Camera:
     """Where the default camera looks from.
@@ -201,7 +264,7 @@ class RobotScene:
             for go in visual.geometryObjects:
                 if go.parentJoint != 0:
                     moving.addGeometryObject(go)
-            self._ghost = self._load(moving, f"{ROOT}/ghost", color=GHOST_RGBA)
+            self._ghost = self._load(moving, f"{ROOT}/ghost", color=GHOST_RGBA, ghost=True)
         q0 = robot.reference_posture
         self.display(q0, q0 if ghost else None)
 
@@ -210,11 +273,13 @@ class RobotScene:
         visual: pin.GeometryModel,
         root: str,
         color: Sequence[float] | None = None,
+        ghost: bool = False,
     ) -> MeshcatVisualizer:
         mv = (_TintedVisualizer if color is not None else MeshcatVisualizer)(
             self.robot.model, None, visual
         )
-        mv.initViewer(viewer=self.vis)
+        viewer = meshcat.Visualizer(window=_GhostWindow(self.vis.window)) if ghost else self.vis
+        mv.initViewer(viewer=viewer)
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             mv.loadViewerModel(root, visual_color=None if color is None else list(color))
@@ -255,8 +320,9 @@ class RobotScene:
 
         Sets ``/Cameras/default/rotated/<object>`` (position, in the y-up frame of the viewer)
         directly, since Pinocchio's camera helpers do not work with meshcat 0.3.2. MeshCat's
-        orbit controls turn about the world origin, so the scene (``/supertwist``, ``/Grid``,
-        ``/Axes``) is translated by ``-center`` to put the box centre there.
+        orbit controls turn about the world origin, so the scene (``/supertwist``, ``/Axes``)
+        is translated by ``-center`` to put the box centre there. MeshCat's grid is hidden and
+        a floor grid of side 2.5 x the box's half-diagonal is drawn at z = 0 under it.
 
         Args:
             points: world points the view must contain [m], shape (K, 3).
@@ -270,14 +336,19 @@ class RobotScene:
         radius = max(float(np.linalg.norm(hi - lo)) / 2.0, 0.15)
         # vertical field of view 75 deg: distance so that the bounding sphere fits, plus margin
         distance = 1.1 * radius / math.tan(math.radians(75.0 / 2.0)) + 0.5 * radius
-        direction = np.array([0.55, -1.0, 0.45])
+        direction = np.array([0.55, -1.0, 0.6])  # from the front right, 28 deg above
         offset = distance * direction / np.linalg.norm(direction)
         # The orbit controls always look at the world origin, so the scene is shifted instead:
-        # the robot, its grid and axes move by -center (the picture is the same as unshifted).
+        # the robot, its floor and the axes move by -center (the picture is the same as unshifted).
         shift = np.eye(4)
         shift[:3, 3] = -center
-        for node in (ROOT, "/Grid", "/Axes"):
+        for node in (ROOT, "/Axes"):
             self.vis[node].set_transform(shift)
+        self.vis["/Grid"].set_property("visible", False)
+        floor = mg.PointsGeometry(floor_lines(center, 1.25 * radius))
+        self.vis[f"{ROOT}/floor"].set_object(
+            mg.LineSegments(floor, mg.LineBasicMaterial(color=FLOOR_COLOR))
+        )
         # the rotated node maps viewer (x, y, z) to world (x, -z, y): world (X, Y, Z) -> (X, Z, -Y)
         cam = [float(offset[0]), float(offset[2]), float(-offset[1])]
         self.vis["/Cameras/default/rotated/<object>"].set_property("position", cam)

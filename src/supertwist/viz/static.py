@@ -9,8 +9,6 @@ frozen at a given animation time).
 
 from __future__ import annotations
 
-import base64
-import json
 import os
 from pathlib import Path
 from typing import Any
@@ -23,7 +21,8 @@ from meshcat.servers.zmqserver import VIEWER_ROOT
 from ..robot import Robot
 from ..sim.result import SimResult
 from ._server import ViewerError
-from .scene import build_result_scene
+from .page import Legend, page_html
+from .scene import ACTUAL_PATH_COLOR, DESIRED_PATH_COLOR, GHOST_RGBA, build_result_scene
 
 __all__ = ["RecordingWindow", "write_html"]
 
@@ -73,56 +72,26 @@ class RecordingWindow:
                 out.append(node.animation)
         return out
 
-    def html(self, script: str = "", title: str = "MeshCat") -> str:
+    def html(self, script: str = "", title: str = "MeshCat", legend: Legend | None = None) -> str:
         """One self-contained HTML page: viewer JavaScript, the scene, then ``script``.
+
+        The scene is packed by :func:`supertwist.viz.page.pack_commands` (meshes stored once,
+        gzip-compressed); the page has a legend and a time bar (:func:`~.page.page_html`).
 
         Args:
             script: extra JavaScript run after the scene is loaded (``viewer`` is in scope).
             title: the page title.
+            legend: what the legend and time bar say (default: a robot named "robot",
+                supertwist's colours, recorded time from 0 at speed 1).
         """
         js = (Path(VIEWER_ROOT) / "main.min.js").read_text()
-        cmds = ",\n".join(json.dumps(base64.b64encode(c).decode("ascii")) for c in self.commands())
-        return _PAGE.format(
-            title=_escape(title), mainminjs=js.replace("</script", "<\\/script"), cmds=cmds,
-            script=script,
-        )  # fmt: skip
+        legend = legend or Legend(
+            "robot", GHOST_RGBA, ACTUAL_PATH_COLOR, DESIRED_PATH_COLOR, t0=0.0, speed=1.0
+        )
+        return page_html(js, self.commands(), legend, script=script, title=title)
 
     def close(self) -> None:
         """Nothing to release (interface of meshcat's window)."""
-
-
-def _escape(s: str) -> str:
-    return s.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
-
-
-_PAGE = """<!DOCTYPE html>
-<html>
-<head><meta charset="utf-8"><title>{title}</title>
-<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-</style></head>
-<body>
-<div id="meshcat-pane"></div>
-<script>
-{mainminjs}
-</script>
-<script>
-var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
-(function () {{
-  var cmds = [
-{cmds}
-  ];
-  for (var i = 0; i < cmds.length; i++) {{
-    var s = atob(cmds[i]);
-    var a = new Uint8Array(s.length);
-    for (var j = 0; j < s.length; j++) a[j] = s.charCodeAt(j);
-    viewer.handle_command_bytearray(a);
-  }}
-}})();
-{script}
-</script>
-</body>
-</html>
-"""
 
 
 def write_html(
@@ -138,8 +107,10 @@ def write_html(
     """Write one self-contained HTML page that plays a recorded run (no server needed).
 
     The page shows the robot at the recorded q, a translucent ghost at q_des, the end-effector
-    paths (actual in orange-red, desired in blue) and MeshCat's animation controls (play, pause,
-    time scrubber, time scale). Open it in any browser, from disk or any web server.
+    paths (actual in orange-red, desired in blue), a legend, and a time bar (play/pause, a
+    scrubber, the recorded time), besides MeshCat's own animation controls. The meshes are
+    stored once each, compressed (:mod:`supertwist.viz.page`). Open it in any recent browser
+    (it needs ``DecompressionStream``), from disk or any web server.
 
     Example:
         >>> result = st.SimResult.load("results/paper")  # doctest: +SKIP
@@ -184,6 +155,9 @@ def write_html(
         f" ({result.meta['scenario']})" if "scenario" in result.meta else ""
     )
     tmp = out.with_name(out.name + ".tmp")
-    tmp.write_text(window.html(script, title=title), encoding="utf-8")
+    legend = Legend(
+        robot.name, GHOST_RGBA, ACTUAL_PATH_COLOR, DESIRED_PATH_COLOR, float(result.t[0]), speed
+    )
+    tmp.write_text(window.html(script, title=title, legend=legend), encoding="utf-8")
     tmp.replace(out)
     return out
