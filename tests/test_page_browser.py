@@ -1,0 +1,153 @@
+"""The playback page in headless Chromium: packed scene, legend, time bar, ghost, floor.
+
+* the packed page (meshes stored once, gzip) draws exactly what the unpacked page (one base64
+  string per command, the format of earlier releases) draws, at the default camera;
+* the time bar says the recorded time of the paused frame, the legend names the robot;
+* a ghost that coincides with the robot leaves no trace (no z-fighting speckles);
+* the floor is seen from above, as a floor, under the robot.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import subprocess
+import tempfile
+from pathlib import Path
+
+import meshcat
+import numpy as np
+import pytest
+from meshcat.servers.zmqserver import VIEWER_ROOT
+
+from .test_viz import load, make_result
+from .test_viz_browser import BROWSER_FLAGS, _rgb, chromium, screenshot_static  # noqa: F401
+
+viz = pytest.importorskip("supertwist.viz")
+from supertwist.viz import scene as vscene  # noqa: E402
+from supertwist.viz.static import RecordingWindow  # noqa: E402
+
+pytestmark = pytest.mark.browser
+
+#: screen areas of the page's own overlays (legend, time bar, MeshCat's control button)
+OVERLAYS = [(slice(0, 110), slice(0, 260)), (slice(700, 768), slice(0, 1024)),
+            (slice(0, 24), slice(760, 1024))]  # fmt: skip
+
+
+def scene_window(robot, result, paused_at=None, drop_ghost=False) -> tuple[RecordingWindow, str]:
+    w = RecordingWindow()
+    vis = meshcat.Visualizer(window=w)
+    vscene.build_result_scene(vis, robot, result, play=paused_at is None)
+    if drop_ghost:
+        vis[f"{vscene.ROOT}/ghost"].delete()
+    script = ""
+    if paused_at is not None:
+        x = paused_at - float(result.t[0])
+        script = (f"viewer.animator.play(); viewer.animator.seek({x}); viewer.animator.pause();"
+                  f"viewer.animator.display_progress({x});")  # fmt: skip
+    return w, script
+
+
+def unpacked_page(w: RecordingWindow, script: str) -> str:
+    """The page as earlier releases wrote it: every command a base64 string, nothing shared."""
+    js = (Path(VIEWER_ROOT) / "main.min.js").read_text().replace("</script", "<\\/script")
+    cmds = ",".join(json.dumps(base64.b64encode(c).decode()) for c in w.commands())
+    return (
+        '<!DOCTYPE html><html><head><meta charset="utf-8"><style>body { margin: 0; }'
+        " #meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }</style></head>"
+        f'<body><div id="meshcat-pane"></div><script>{js}</script><script>'
+        'var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));'
+        f"var cmds = [{cmds}];"
+        "for (var i = 0; i < cmds.length; i++) { var s = atob(cmds[i]);"
+        " var a = new Uint8Array(s.length);"
+        " for (var j = 0; j < s.length; j++) a[j] = s.charCodeAt(j);"
+        f" viewer.handle_command_bytearray(a); }} {script}</script></body></html>"
+    )
+
+
+def masked(img: np.ndarray) -> np.ndarray:
+    rgb = _rgb(img).copy()
+    for rows, cols in OVERLAYS:
+        rgb[rows, cols] = 0.0
+    return rgb
+
+
+def differing(a: np.ndarray, b: np.ndarray) -> int:
+    return int(np.count_nonzero(np.abs(masked(a) - masked(b)).max(axis=2) > 0.05))
+
+
+def dom(chromium_exe: str, page: Path) -> str:
+    with tempfile.TemporaryDirectory() as profile:
+        out = subprocess.run(
+            [chromium_exe, *BROWSER_FLAGS, f"--user-data-dir={profile}", "--dump-dom",
+             "--virtual-time-budget=8000", page.resolve().as_uri()],
+            capture_output=True, timeout=60, check=True,
+        )  # fmt: skip
+    return out.stdout.decode()
+
+
+@pytest.fixture(scope="module")
+def panda():
+    return load("panda", 9.81)
+
+
+def test_packed_page_draws_what_the_unpacked_page_draws(chromium, panda, tmp_path):  # noqa: F811
+    result = make_result(panda, "panda", duration=2.0)
+    w, script = scene_window(panda, result, paused_at=0.7)
+    old = tmp_path / "unpacked.html"
+    old.write_text(unpacked_page(w, script))
+    new = tmp_path / "packed.html"
+    new.write_text(w.html(script))
+    assert new.stat().st_size < 0.35 * old.stat().st_size  # meshes once, compressed
+    a = screenshot_static(chromium, old, tmp_path / "unpacked.png")
+    b = screenshot_static(chromium, new, tmp_path / "packed.png")
+    assert np.count_nonzero(masked(a).max(axis=2) < 0.6) > 5000  # the robot is drawn
+    assert differing(a, b) < 50  # the same picture (a few anti-aliased pixels at most)
+
+
+def test_the_time_bar_and_the_legend(chromium, tmp_path):  # noqa: F811
+    robot = load("paper_2dof", 9.8)
+    result = make_result(robot, "paper_2dof", duration=10.0)
+    page = viz.write_html(result, robot, tmp_path / "p.html", paused_at=2.5, speed=2.0)
+    html = dom(chromium, page)
+    assert 'data-loaded="1"' in html
+    assert '<span id="st-time">t = 2.50 s / 10.00 s</span>' in html
+    assert "paper_2dof at the recorded q" in html and "ghost at desired q_des" in html
+    assert '<button id="st-play">play</button>' in html  # paused
+
+
+def test_a_coincident_ghost_leaves_no_trace(chromium, panda, tmp_path):  # noqa: F811
+    """q_des = q: the page with the ghost looks like the page without it (no z-fighting)."""
+    result = make_result(panda, "panda", duration=2.0)
+    result.q_des[:] = result.q
+    shots = []
+    for drop in (False, True):
+        w, script = scene_window(panda, result, paused_at=0.7, drop_ghost=drop)
+        p = tmp_path / f"ghost{drop}.html"
+        p.write_text(w.html(script))
+        shots.append(screenshot_static(chromium, p, tmp_path / f"ghost{drop}.png"))
+    assert differing(*shots) < 200
+    # the ghost is drawn where it differs: the offset run of make_result shows it
+    w, script = scene_window(panda, make_result(panda, "panda", duration=2.0), paused_at=0.7)
+    p = tmp_path / "apart.html"
+    p.write_text(w.html(script))
+    apart = screenshot_static(chromium, p, tmp_path / "apart.png")
+    assert differing(apart, shots[1]) > 2000
+
+
+def test_the_floor_is_seen_from_above(chromium, panda, tmp_path):  # noqa: F811
+    """Floor lines cover the lower part of the view, below the robot, and not the top."""
+    result = make_result(panda, "panda", duration=2.0)
+    w, script = scene_window(panda, result, paused_at=0.7, drop_ghost=True)
+    vis = meshcat.Visualizer(window=w)
+    vis[f"{vscene.ROOT}/robot"].delete()
+    vis[f"{vscene.ROOT}/paths"].delete()
+    vis["/Axes"].set_property("visible", False)
+    p = tmp_path / "floor.html"
+    p.write_text(w.html(script))
+    rgb = masked(screenshot_static(chromium, p, tmp_path / "floor.png"))[110:700]
+    bg = np.median(rgb, axis=1, keepdims=True)  # each row's background
+    rows = (np.abs(rgb - bg).max(axis=2) > 0.08).sum(axis=1)
+    lower, upper = rows[len(rows) // 2 :], rows[: len(rows) // 4]
+    assert np.count_nonzero(lower > 8) > 0.9 * len(lower)  # grid lines cross every lower row
+    assert upper.sum() < 0.05 * lower.sum()  # the floor is below the horizon
