@@ -3,14 +3,14 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 if TYPE_CHECKING:
     from .reduced_loop import ReducedLoopResult
 
-__all__ = ["plot_phase_portrait", "summarize"]
+__all__ = ["phase_figure", "plot_phase_portrait", "summarize"]
 
 
 def summarize(r: ReducedLoopResult) -> str:
@@ -29,20 +29,15 @@ def summarize(r: ReducedLoopResult) -> str:
     return "\n".join(lines)
 
 
-def plot_phase_portrait(r: ReducedLoopResult, path: str | Path) -> Path:
-    """(e, ev) trajectories from every start; limit cycles in red, with a zoom on the end.
+def phase_figure(r: ReducedLoopResult) -> Any:
+    """The phase portrait as a matplotlib Figure (see :func:`plot_phase_portrait`)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import MaxNLocator
 
-    Left: the whole trajectories. Right: the last 2 s of each, on symmetric-log axes, where a
-    converged start shrinks to the origin and a limit cycle stays a closed orbit.
-    """
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(11, 4.6))
+    fig = Figure(figsize=(11, 4.6), constrained_layout=True)
+    FigureCanvasAgg(fig)
+    ax0, ax1 = fig.subplots(1, 2)
     late = r.t >= r.t[-1] - 2.0
     for j in range(r.e.shape[1]):
         color = "tab:red" if r.limit_cycle[j] else "tab:blue"
@@ -50,9 +45,14 @@ def plot_phase_portrait(r: ReducedLoopResult, path: str | Path) -> Path:
         ax1.plot(r.e[late, j], r.ev[late, j], color=color, lw=0.6, alpha=0.7)
     ax0.plot(r.starts[:, 0], r.starts[:, 1], "k.", ms=3)
     ax0.set(xlabel="e [rad]", ylabel="ev [rad/s]", title=f"{r.label}: trajectories")
-    lin = max(1e-9, float(np.abs(r.e[late]).max()) / 10)
-    ax1.set_xscale("symlog", linthresh=lin)
-    ax1.set_yscale("symlog", linthresh=max(1e-9, float(np.abs(r.ev[late]).max()) / 10))
+    # the last 2 s on symmetric linear axes, 5 ticks at most, a common power of ten
+    for which, data in (("x", r.e[late]), ("y", r.ev[late])):
+        peak = float(np.abs(data).max()) if data.size else 0.0
+        lim = 1.1 * peak if peak > 0 else 1.0
+        (ax1.set_xlim if which == "x" else ax1.set_ylim)(-lim, lim)
+        axis = ax1.xaxis if which == "x" else ax1.yaxis
+        axis.set_major_locator(MaxNLocator(5, symmetric=True))
+    ax1.ticklabel_format(style="sci", scilimits=(-2, 3), useMathText=True)
     cyc = int(r.limit_cycle.sum())
     ax1.set(
         xlabel="e [rad]",
@@ -61,7 +61,17 @@ def plot_phase_portrait(r: ReducedLoopResult, path: str | Path) -> Path:
     )
     for ax in (ax0, ax1):
         ax.grid(True, alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    return fig
+
+
+def plot_phase_portrait(r: ReducedLoopResult, path: str | Path) -> Path:
+    """(e, ev) trajectories from every start; limit cycles in red, with a zoom on the end.
+
+    Left: the whole trajectories. Right: the last 2 s of each, on symmetric linear axes scaled
+    to them (a common power of ten beside each axis), where a converged start shrinks to the
+    origin and a limit cycle stays a closed orbit.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    phase_figure(r).savefig(path, dpi=110)
     return path

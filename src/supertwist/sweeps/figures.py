@@ -4,7 +4,7 @@
   (log scale); runs that did not finish are off the right edge, so a curve that stops below 1
   says how many failed;
 * ``rate_vs_keys.png``: per sampled column, the convergence rate per controller in quantile
-  bins of that column (one panel each);
+  bins of that column, with its 95 % Wilson interval (one panel each);
 * ``worst_draws.png``: the worst draw of each controller, simulated again here: the worst-joint
   ``|q - q_des|`` against time.
 """
@@ -23,8 +23,9 @@ from ..errors import MissingMeshWarning, SimulationError
 from ..scenarios.build import build_scenario
 from ..sim.simulate import simulate
 from .draws import draw_config
+from .summary import wilson
 
-__all__ = ["plot_sweep"]
+__all__ = ["plot_rate_vs_keys", "plot_sweep", "rate_bins"]
 
 #: quantile bins per varied column
 BINS = 6
@@ -66,34 +67,61 @@ def plot_ecdf(table: Any, controllers: Sequence[str], path: Path) -> Path:
     return path
 
 
+def rate_bins(
+    x: np.ndarray, converged: np.ndarray, bins: int = BINS
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Convergence rate in quantile bins of ``x``, with its 95 % Wilson interval.
+
+    Returns:
+        ``(mid, rate, lo, hi, n)`` per bin: the bin's centre, the rate (nan for an empty bin),
+        the interval's bounds and the number of draws.
+    """
+    edges = np.unique(np.quantile(x, np.linspace(0, 1, bins + 1)))
+    if edges.size < 2:
+        edges = np.array([x.min() - 0.5, x.max() + 0.5])
+    mid = 0.5 * (edges[1:] + edges[:-1])
+    idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, edges.size - 2)
+    n = np.array([np.count_nonzero(idx == b) for b in range(mid.size)])
+    k = np.array([np.count_nonzero(converged[idx == b]) for b in range(mid.size)])
+    with np.errstate(invalid="ignore", divide="ignore"):
+        rate = np.where(n > 0, k / np.maximum(n, 1), np.nan)
+    lo, hi = np.array([wilson(int(kb), int(nb)) if nb else (np.nan, np.nan)
+                       for kb, nb in zip(k, n, strict=True)]).T  # fmt: skip
+    return mid, rate, lo, hi, n
+
+
 def plot_rate_vs_keys(
     table: Any, controllers: Sequence[str], columns: Sequence[str], path: Path
 ) -> Path:
-    """``rate_vs_keys.png``: convergence rate per quantile bin of each sampled column."""
+    """``rate_vs_keys.png``: convergence rate per quantile bin of each sampled column.
+
+    Each point carries its 95 % Wilson interval (a bin of a few draws has a wide one); the
+    controllers' points are set side by side within a bin so that the intervals do not hide
+    each other.
+    """
     k = max(1, len(columns))
     ncol = min(4, k)
     nrow = math.ceil(k / ncol)
-    fig = _figure(3.2 * ncol + 0.5, 2.6 * nrow + 0.4)
+    fig = _figure(3.4 * ncol + 0.5, 2.8 * nrow + 0.5)
     axes = np.atleast_1d(fig.subplots(nrow, ncol, squeeze=False)).ravel()
     ctrl, conv = _col(table, "controller"), _col(table, "converged").astype(bool)
     for ax, col in zip(axes, columns, strict=False):
         x = np.asarray(_col(table, col), dtype=float)
-        edges = np.unique(np.quantile(x, np.linspace(0, 1, BINS + 1)))
-        if edges.size < 2:
-            edges = np.array([x.min() - 0.5, x.max() + 0.5])
-        mid = 0.5 * (edges[1:] + edges[:-1])
-        idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, edges.size - 2)
-        for name in controllers:
+        span = float(np.ptp(x)) or 1.0
+        for c, name in enumerate(controllers):
             m = ctrl == name
-            rate = [conv[m & (idx == b)].mean() if np.any(m & (idx == b)) else np.nan
-                    for b in range(mid.size)]  # fmt: skip
-            ax.plot(mid, rate, "o-", ms=3, lw=1, label=name)
+            if not np.any(m):
+                continue
+            mid, rate, lo, hi, _ = rate_bins(x[m], conv[m])
+            dx = (c - (len(controllers) - 1) / 2) * 0.012 * span
+            ax.errorbar(mid + dx, rate, yerr=[rate - lo, hi - rate], fmt="o-", ms=3, lw=1,
+                        capsize=2, elinewidth=0.8, label=name)  # fmt: skip
         ax.set_title(col, fontsize=8)
         ax.set_ylim(-0.03, 1.03)
         ax.grid(True, alpha=0.3)
     for ax in axes[len(columns) :]:
         ax.set_visible(False)
-    axes[0].set_ylabel("convergence rate")
+    axes[0].set_ylabel("convergence rate (95 % Wilson)")
     axes[0].legend(fontsize=7)
     fig.savefig(path, dpi=100)
     return path
