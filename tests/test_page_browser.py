@@ -9,8 +9,6 @@
 
 from __future__ import annotations
 
-import base64
-import json
 import subprocess
 import tempfile
 from pathlib import Path
@@ -24,6 +22,7 @@ from .test_viz import load, make_result
 from .test_viz_browser import BROWSER_FLAGS, _rgb, chromium, screenshot_static  # noqa: F401
 
 viz = pytest.importorskip("supertwist.viz")
+from supertwist.viz import page as vpage  # noqa: E402
 from supertwist.viz import scene as vscene  # noqa: E402
 from supertwist.viz.static import RecordingWindow  # noqa: E402
 
@@ -50,19 +49,8 @@ def scene_window(robot, result, paused_at=None, drop_ghost=False) -> tuple[Recor
 
 def unpacked_page(w: RecordingWindow, script: str) -> str:
     """The page as earlier releases wrote it: every command a base64 string, nothing shared."""
-    js = (Path(VIEWER_ROOT) / "main.min.js").read_text().replace("</script", "<\\/script")
-    cmds = ",".join(json.dumps(base64.b64encode(c).decode()) for c in w.commands())
-    return (
-        '<!DOCTYPE html><html><head><meta charset="utf-8"><style>body { margin: 0; }'
-        " #meshcat-pane { width: 100vw; height: 100vh; overflow: hidden; }</style></head>"
-        f'<body><div id="meshcat-pane"></div><script>{js}</script><script>'
-        'var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));'
-        f"var cmds = [{cmds}];"
-        "for (var i = 0; i < cmds.length; i++) { var s = atob(cmds[i]);"
-        " var a = new Uint8Array(s.length);"
-        " for (var j = 0; j < s.length; j++) a[j] = s.charCodeAt(j);"
-        f" viewer.handle_command_bytearray(a); }} {script}</script></body></html>"
-    )
+    return vpage.unpacked_page_html((Path(VIEWER_ROOT) / "main.min.js").read_text(),
+                                    w.commands(), script)  # fmt: skip
 
 
 def masked(img: np.ndarray) -> np.ndarray:

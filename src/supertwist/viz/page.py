@@ -22,7 +22,7 @@ from typing import Any
 
 import umsgpack
 
-__all__ = ["MIN_SHARED_BYTES", "Legend", "pack_commands", "page_html"]
+__all__ = ["MIN_SHARED_BYTES", "Legend", "pack_commands", "page_html", "unpacked_page_html"]
 
 #: byte strings at least this long (mesh files) are stored once and referred to
 MIN_SHARED_BYTES = 4096
@@ -145,6 +145,45 @@ def page_html(
         script=script,
     )
 
+
+def unpacked_page_html(viewer_js: str, commands: Sequence[bytes], script: str = "") -> str:
+    """The page as earlier releases wrote it: each command one base64 string, nothing shared.
+
+    No legend, no time bar; kept to compare the packed page with (sizes, screenshots).
+    """
+    cmds = ",\n".join(json.dumps(base64.b64encode(c).decode("ascii")) for c in commands)
+    return _UNPACKED.format(mainminjs=viewer_js.replace("</script", "<\\/script"), cmds=cmds,
+                            script=script)  # fmt: skip
+
+
+_UNPACKED = """<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>MeshCat</title>
+<style>body {{ margin: 0; }} #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+</style></head>
+<body>
+<div id="meshcat-pane"></div>
+<script>
+{mainminjs}
+</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+(function () {{
+  var cmds = [
+{cmds}
+  ];
+  for (var i = 0; i < cmds.length; i++) {{
+    var s = atob(cmds[i]);
+    var a = new Uint8Array(s.length);
+    for (var j = 0; j < s.length; j++) a[j] = s.charCodeAt(j);
+    viewer.handle_command_bytearray(a);
+  }}
+}})();
+{script}
+</script>
+</body>
+</html>
+"""
 
 _PAGE = """<!DOCTYPE html>
 <html>
