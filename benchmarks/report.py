@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 GOALS = {"panda": 2.0, "paper": 3.0}
@@ -167,3 +168,18 @@ def report(m: dict[str, Any], runs: dict[str, dict[str, Any]], wall: float, befo
         "",
     ]
     return "\n".join(L)
+
+
+def write_marked_section(path: Path, text: str, start: str, end: str) -> Path:
+    """Replace the part of ``path`` between the ``start`` and ``end`` markers by ``text``.
+
+    ``text`` carries the markers itself; it is appended when the file has none.
+    """
+    doc = path.read_text()
+    if start in doc and end in doc:
+        a, b = doc.index(start), doc.index(end) + len(end) + 1
+        doc = doc[:a] + text + doc[b:]
+    else:
+        doc = doc.rstrip("\n") + "\n\n" + text
+    path.write_text(doc)
+    return path

@@ -187,15 +187,9 @@ def section(m: dict[str, Any]) -> str:
 
 def write_section(text: str) -> Path:
     """Replace (or append) the marked section of docs/benchmarks.md."""
-    p = ROOT / "docs" / "benchmarks.md"
-    doc = p.read_text()
-    if START in doc and END in doc:
-        a, b = doc.index(START), doc.index(END) + len(END) + 1
-        doc = doc[:a] + text + doc[b:]
-    else:
-        doc = doc.rstrip("\n") + "\n\n" + text
-    p.write_text(doc)
-    return p
+    from report import write_marked_section  # benchmarks/ (the script's folder), parent only
+
+    return write_marked_section(ROOT / "docs" / "benchmarks.md", text, START, END)
 
 
 def main() -> None:
@@ -205,10 +199,11 @@ def main() -> None:
     ap.add_argument("--json", type=Path)
     args = ap.parse_args()
     m = measure(args.reps, args.sweeps)
-    print(json.dumps(m, indent=1))
-    if args.json:
+    if args.json is not None:
         args.json.write_text(json.dumps(m, indent=1) + "\n")
-    print(f"wrote {write_section(section(m))}")
+    text = section(m)
+    print(text)
+    print(f"wrote {write_section(text)}")
 
 
 if __name__ == "__main__":

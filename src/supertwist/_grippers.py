@@ -28,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from ._urdf import JointInfo, URDFInfo
+from ._xml import MOVING_JOINTS
 from .robots import GRIPPER_PATTERN
 
 __all__ = [
@@ -42,7 +43,6 @@ __all__ = [
 
 #: name parts of a tool frame, most specific first
 TOOL_HINTS = ("tcp", "tool", "end_effector", "ee", "flange", "hand", "tip")
-_MOVING = {"revolute", "continuous", "prismatic"}
 
 
 @dataclass
@@ -72,7 +72,7 @@ def _frontier(link: str, kids: dict[str, list[JointInfo]]) -> list[JointInfo]:
     out, todo = [], [link]
     while todo:
         for j in kids.get(todo.pop(), []):
-            if j.type in _MOVING:
+            if j.type in MOVING_JOINTS:
                 out.append(j)
             else:
                 todo.append(j.child)
@@ -95,7 +95,7 @@ def _signs(j: JointInfo, masters: set[str], kids: dict[str, list[JointInfo]]) ->
         found.append("mimic joints")
     if j.name in masters:
         found.append("a joint that mimic joints follow")
-    last = not any(k.type in _MOVING for k in _subtree(kids.get(j.child, []), kids))
+    last = not any(k.type in MOVING_JOINTS for k in _subtree(kids.get(j.child, []), kids))
     if GRIPPER_PATTERN.search(j.name) or (last and GRIPPER_PATTERN.search(j.child)):
         found.append("gripper names (finger, gripper, jaw, knuckle, claw)")
     return found
@@ -118,7 +118,7 @@ def find_gripper(info: URDFInfo) -> Gripper:
         if len(nxt) == 1 and not signs:
             link = nxt[0].child
             continue
-        rest = [j for j in _subtree(nxt, kids) if j.type in _MOVING]
+        rest = [j for j in _subtree(nxt, kids) if j.type in MOVING_JOINTS]
         signs += [s for j in rest for s in _signs(j, masters, kids)]
         if not signs:
             return Gripper()  # a branch without a gripper: a tree, not a tool
@@ -137,7 +137,7 @@ def tool_link(info: URDFInfo, gripper: Gripper) -> str | None:
     fixed, todo = [gripper.flange], [gripper.flange]
     while todo:
         for j in kids.get(todo.pop(), []):
-            if j.type not in _MOVING:
+            if j.type not in MOVING_JOINTS:
                 fixed.append(j.child)
                 todo.append(j.child)
     for hint in TOOL_HINTS:
