@@ -112,6 +112,7 @@ def sweep_wall(workers: int, cache: Path, out: Path) -> float:
 
 
 def measure(reps: int, sweeps: int) -> dict[str, Any]:
+    load0 = os.getloadavg()[0]
     with tempfile.TemporaryDirectory(prefix="st-startup-") as tmp:
         cache = Path(tmp) / "numba-cache"
         cache.mkdir()
@@ -122,7 +123,8 @@ def measure(reps: int, sweeps: int) -> dict[str, Any]:
         for r in range(sweeps):
             for k in (1, 2):
                 runs[k].append(sweep_wall(k, cache, Path(tmp) / f"sweep-{k}-{r}"))
-    return {"import": imp, "cold": cold, "warm": warm, "sweep": runs, "reps": reps}
+    load = [load0, os.getloadavg()[0]]
+    return {"import": imp, "cold": cold, "warm": warm, "sweep": runs, "reps": reps, "load": load}
 
 
 def _ms(x: float) -> str:
@@ -150,7 +152,9 @@ def section(m: dict[str, Any]) -> str:
         "`make bench`): the interpreter, the imports and numba's compilation as a user meets",
         "them. *Cold*: a fresh `NUMBA_CACHE_DIR`; *warm*: the cache the cold process left. The",
         "child process loads the `panda` scenario, takes `sc.controller`, calls `reset` and one",
-        "`update`, then `reset` again and 500 more updates.",
+        "`update`, then `reset` again and 500 more updates. Host load average (1 min) at the",
+        f"start and the end: {m['load'][0]:.1f} and {m['load'][1]:.1f}, on {os.cpu_count()} cores",
+        "(other jobs share the host: whole-process times scale with it).",
         "",
         "| goal | measured | target | met |",
         "|---|---|---|---|",
