@@ -3,8 +3,8 @@
 Each worker process loads the scenario once and swaps only the controller
 (:meth:`Scenario.make_controller` + ``simulate(sc, controller=...)``), so every controller sees
 the identical plant, disturbance, sensor noise sequence, trajectory and initial state. Writes
-``comparison.csv``, ``comparison.md`` and the overlay figures ``comparison_error.png``
-(|tracking error|, log scale) and ``comparison_torque.png`` (control input).
+``comparison.csv``, ``comparison.md`` and the figures of :mod:`supertwist.compare.plot`
+(``comparison_ranked.png``, ``comparison_error.png``, ``comparison_torque.png``).
 
 Oracle controllers (``uses_oracle``: they read the plant's true velocity, e.g.
 ``ctc-pd-oracle``) are labelled "oracle" in every output: they are not position-only.
@@ -152,7 +152,7 @@ def compare(
         jobs: worker processes (default ``os.cpu_count()``; capped at the number of
             controllers).
         overrides: ``["key=value"]`` or a nested dict applied to a name or path.
-        figures: draw the overlay figures.
+        figures: draw the figures.
         stream: where the progress lines go (default stderr; None-like: ``io.StringIO()``).
 
     Returns:
