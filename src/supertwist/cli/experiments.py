@@ -27,7 +27,7 @@ def register(sub: Any) -> None:
         metavar="KEY=VALUE",
         help="override a scenario key, e.g. --set duration=2 or controller.smc-sign.K=2",
     )
-    s.add_argument("--no-figures", action="store_true", help="skip the overlay figures")
+    s.add_argument("--no-figures", action="store_true", help="skip the figures")
     s.set_defaults(func=_cmd_compare)
     _register_sweep(sub)
 
