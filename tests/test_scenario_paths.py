@@ -105,3 +105,21 @@ def test_run_lock_and_tip_flags(project, monkeypatch, capsys):
     assert spec["lock_joints"] == ["*finger*", "*knuckle*"] and spec["tip"] == "flange"
     assert main(["run", str(project), "--out", "o", "--lock", "nothing*"]) == 2
     assert "cannot lock unknown joint(s) ['nothing*']" in capsys.readouterr().err
+
+
+def test_a_xacro_in_a_scenario(project, monkeypatch):
+    pytest.importorskip("xacro")
+    rel = (Path("..") / "robots" / PKG.name / URDF.relative_to(PKG)).with_name("arm.urdf.xacro")
+    project.write_text(
+        SCENARIO.format(source=rel.as_posix(), extra="xacro_args = {gripper = true}")
+    )
+    monkeypatch.chdir(project.parents[2] / "cwd1")
+    sc = st.load_scenario(project)
+    assert sc.robot.tool_frame == "flange" and "finger_joint" in sc.robot.lock_reasons
+    assert sc.robot_spec["xacro_args"] == {"gripper": True}
+    assert (
+        sc.robot_spec["source"].endswith("arm.urdf.xacro")
+        and Path(sc.robot_spec["source"]).is_absolute()
+    )
+    again = st.load_scenario(project, ['robot.xacro_args.prefix="l_"'])
+    assert again.robot.joint_names[0] == "l_joint_1"
