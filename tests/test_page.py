@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import gzip
 import hashlib
 
@@ -15,6 +16,7 @@ from supertwist.viz.static import RecordingWindow
 from .test_viz import load, make_result
 
 
+@functools.cache
 def _scene(source: str) -> list[bytes]:
     robot = load(source)
     w = RecordingWindow()

@@ -79,18 +79,41 @@ def panda():
     return load("panda", 9.81)
 
 
-def test_packed_page_draws_what_the_unpacked_page_draws(chromium, panda, tmp_path):  # noqa: F811
-    result = make_result(panda, "panda", duration=2.0)
-    w, script = scene_window(panda, result, paused_at=0.7)
-    old = tmp_path / "unpacked.html"
-    old.write_text(unpacked_page(w, script))
-    new = tmp_path / "packed.html"
-    new.write_text(w.html(script))
-    assert new.stat().st_size < 0.35 * old.stat().st_size  # meshes once, compressed
-    a = screenshot_static(chromium, old, tmp_path / "unpacked.png")
-    b = screenshot_static(chromium, new, tmp_path / "packed.png")
-    assert np.count_nonzero(masked(a).max(axis=2) < 0.6) > 5000  # the robot is drawn
-    assert differing(a, b) < 50  # the same picture (a few anti-aliased pixels at most)
+@pytest.fixture(scope="module")
+def shots(chromium, panda, tmp_path_factory):  # noqa: F811
+    """Screenshots of panda pages paused at 0.7 s: each scene written packed or unpacked."""
+    tmp = tmp_path_factory.mktemp("pages")
+    apart = make_result(panda, "panda", duration=2.0)  # q_des ahead of q: the ghost shows
+    same = make_result(panda, "panda", duration=2.0)
+    same.q_des[:] = same.q
+    out, sizes = {}, {}
+    for name, result, drop, packed in (
+        ("unpacked", apart, False, False),
+        ("packed", apart, False, True),
+        ("coincident", same, False, True),
+        ("no ghost", same, True, True),
+    ):
+        w, script = scene_window(panda, result, paused_at=0.7, drop_ghost=drop)
+        page = tmp / f"{name}.html"
+        page.write_text(w.html(script) if packed else unpacked_page(w, script))
+        sizes[name] = page.stat().st_size
+        out[name] = screenshot_static(chromium, page, tmp / f"{name}.png")
+    return out, sizes
+
+
+def test_packed_page_draws_what_the_unpacked_page_draws(shots):
+    img, sizes = shots
+    assert sizes["packed"] < 0.35 * sizes["unpacked"]  # meshes once, compressed
+    assert np.count_nonzero(masked(img["unpacked"]).max(axis=2) < 0.6) > 5000  # a robot
+    assert differing(img["unpacked"], img["packed"]) < 50  # the same picture
+
+
+def test_a_coincident_ghost_leaves_no_trace(shots):
+    """q_des = q: the page with the ghost looks like the page without it (no z-fighting)."""
+    img, _ = shots
+    assert differing(img["coincident"], img["no ghost"]) < 200
+    # and the ghost is drawn where it differs from the robot
+    assert differing(img["packed"], img["no ghost"]) > 2000
 
 
 def test_the_time_bar_and_the_legend(chromium, tmp_path):  # noqa: F811
@@ -102,25 +125,6 @@ def test_the_time_bar_and_the_legend(chromium, tmp_path):  # noqa: F811
     assert '<span id="st-time">t = 2.50 s / 10.00 s</span>' in html
     assert "paper_2dof at the recorded q" in html and "ghost at desired q_des" in html
     assert '<button id="st-play">play</button>' in html  # paused
-
-
-def test_a_coincident_ghost_leaves_no_trace(chromium, panda, tmp_path):  # noqa: F811
-    """q_des = q: the page with the ghost looks like the page without it (no z-fighting)."""
-    result = make_result(panda, "panda", duration=2.0)
-    result.q_des[:] = result.q
-    shots = []
-    for drop in (False, True):
-        w, script = scene_window(panda, result, paused_at=0.7, drop_ghost=drop)
-        p = tmp_path / f"ghost{drop}.html"
-        p.write_text(w.html(script))
-        shots.append(screenshot_static(chromium, p, tmp_path / f"ghost{drop}.png"))
-    assert differing(*shots) < 200
-    # the ghost is drawn where it differs: the offset run of make_result shows it
-    w, script = scene_window(panda, make_result(panda, "panda", duration=2.0), paused_at=0.7)
-    p = tmp_path / "apart.html"
-    p.write_text(w.html(script))
-    apart = screenshot_static(chromium, p, tmp_path / "apart.png")
-    assert differing(apart, shots[1]) > 2000
 
 
 def test_the_floor_is_seen_from_above(chromium, panda, tmp_path):  # noqa: F811
