@@ -69,7 +69,15 @@ ROBOT = Spec(
           "the default rule: gripper and mimic joints)", "", None),
     Param("tip", STR, "the chain ends at this link (not set: the URDF's serial chain)", "",
           None),
-    doc="The nominal model: what the controller and the observer know.",
+    Param("package_dirs", STR | list_of(STR), "folders searched for ROS packages (package:// "
+          "and $(find pkg)), before the package.xml above the file, ROS_PACKAGE_PATH and "
+          "AMENT_PREFIX_PATH", "", None),
+    Param("xacro_args", Type("a table {name = string, number or boolean}",
+                             lambda v: isinstance(v, dict) and all(
+                                 isinstance(x, str | int | float) for x in v.values())),
+          "arguments of a .xacro source", "", None),
+    doc="The nominal model: what the controller and the observer know. Paths are taken "
+    "from the scenario file's folder.",
 )  # fmt: skip
 
 #: ``[plant]``: the true plant, the nominal robot perturbed

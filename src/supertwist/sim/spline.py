@@ -6,7 +6,6 @@ from collections.abc import Sequence
 from typing import Any, Literal, cast, get_args
 
 import numpy as np
-from scipy.interpolate import CubicSpline
 
 from ..errors import ConfigError
 from ..params import Param, Spec, list_of, literal, num
@@ -103,6 +102,8 @@ class Spline(Trajectory):
         self.waypoints = w
         self.bc_type: BoundaryCondition = bc_type
         extrapolate: bool | Literal["periodic"] = "periodic" if bc_type == "periodic" else False
+        from scipy.interpolate import CubicSpline  # imported here: scipy costs ~0.5 s to import
+
         self._pp = CubicSpline(t, w, axis=0, bc_type=bc_type, extrapolate=extrapolate)
         self._dpp = self._pp.derivative(1)
         self._ddpp = self._pp.derivative(2)

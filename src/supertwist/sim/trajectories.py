@@ -8,7 +8,8 @@ because the controller feeds ``ad`` forward and differentiates ``vd`` in its sur
 * :class:`Sinusoid`: ``qd = offset + A sin(w t + phase)`` per joint; the paper's
   ``qd(t) = [sin t, cos t]`` is ``Sinusoid([1, 1], [1, 1], phase=[0, pi/2])``.
 * :class:`Quintic`: rest-to-rest minimum-jerk point-to-point motion.
-* :class:`Spline`: a cubic spline through waypoints (:class:`scipy.interpolate.CubicSpline`).
+* :class:`~supertwist.sim.spline.Spline`: a cubic spline through waypoints (in its own
+  module, :mod:`supertwist.sim.spline`).
 
 :func:`check_limits` verifies a trajectory against a robot's position and velocity limits and
 :func:`trajectory_from_config` builds one from a TOML scenario table (the inverse of each class's
