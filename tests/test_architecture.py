@@ -25,7 +25,8 @@ PKG = "supertwist"
 LAYERS = {
     "errors": 0, "registry": 0, "_jit": 0, "_kernel_cache": 0, "_math": 0, "plugins": 0,
     "params": 0,
-    "_urdf": 1, "_xml": 1, "_grippers": 1, "_arm_model": 1, "_inertia": 1, "robots": 1, "robot": 1,
+    "_urdf": 1, "_xml": 1, "_grippers": 1, "_arm_model": 1, "_second_reader": 1, "_inertia": 1,
+    "robots": 1, "robot": 1,
     "paper_arm": 1,
     "uncertainty": 1, "dynamics": 1,
     "observers": 2,

@@ -36,7 +36,8 @@ def test_compare_writes_both_files_with_the_right_columns(short_compare):
         assert {f"{k}_j1", f"{k}_j2"} <= cols, k
     assert {"status", "oracle", "wall_time_s", "diverged_at_s"} <= cols
     for r in rows:
-        assert r["status"] == "ok"
+        worst = max(float(r["max_error_j1"]), float(r["max_error_j2"]))
+        assert r["status"] == ("ok" if worst <= 5e-3 else "not-converged"), r
         for k in PER_JOINT:
             for j in (1, 2):
                 assert math.isfinite(float(r[f"{k}_j{j}"])), (r["controller"], k)
@@ -84,7 +85,7 @@ def test_divergence_is_a_row_not_a_crash(tmp_path):
     )
     bad = comp.rows[1]
     assert bad.status == "diverged" and bad.diverged_at is not None and bad.diverged_at <= 0.2
-    assert comp.rows[0].status == "ok"
+    assert comp.rows[0].completed and comp.rows[0].status == "not-converged"  # (0.2 s from 0.3 rad)
     assert "**diverged** at t =" in (tmp_path / "comparison.md").read_text()
 
 
@@ -93,7 +94,9 @@ def test_compare_paper_default_set_is_all_finite(tmp_path):
     comp = compare("paper", out=tmp_path, figures=False, stream=io.StringIO())
     assert len(comp.rows) >= 6
     for row in comp.rows:
-        assert row.status == "ok", (row.controller, row.message)
+        assert row.completed, (row.controller, row.message)
+        tracked = max(row.metrics["max_error"]) <= 5e-3
+        assert (row.status in ("ok", "saturated")) == tracked, (row.controller, row.status)
         for key, values in row.metrics.items():
             assert all(v is not None and math.isfinite(v) for v in values), (row.controller, key)
     with (tmp_path / "comparison.csv").open() as fh:

@@ -9,6 +9,7 @@ kernel reading a row its spec does not declare, a parameter dropped from a kerne
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -61,7 +62,10 @@ def test_every_observer_runs_in_the_ntstc_from_the_trajectory(scenario, name):
     obs = {"type": name}
     if name in ("hosm", "levant", "filtering"):
         obs["L"] = sc.config["observer"]["L"]
-    r = conformance.closed_loop(sc, sc.make_controller(None, observer=obs))
+    with warnings.catch_warnings():
+        if name not in SAME_L:  # (Levant's with the HOSM observer's L runs away on the panda)
+            warnings.simplefilter("ignore", st.RunawayWarning)
+        r = conformance.closed_loop(sc, sc.make_controller(None, observer=obs))
     if name in SAME_L:
         assert conformance.max_error(r) < NTSTC_BOUND[robot], (robot, name)
 

@@ -360,4 +360,5 @@ def test_the_period_check_refuses_gains_that_fail_at_that_period() -> None:
         st.load_scenario("so100-enc16", over)
     forced = st.load_scenario("so100-enc16", {**over, "gains": {"sampling_tolerance": 10.0}})
     assert max(forced.config["gains"]["derived"]["sampling_error"]) > 0.1
-    assert max(st.compute_metrics(st.simulate(forced)).rms_error) > 1e-2
+    with pytest.warns(st.RunawayWarning, match="ran away"):
+        assert max(st.compute_metrics(st.simulate(forced)).rms_error) > 1e-2

@@ -73,6 +73,7 @@ def test_so100_needs_its_safety_factor_for_the_reaching_transient_on_a_mismatche
     """docs/robot_stack.md: at safety 1.5 so100-enc16 loses control from its 0.05 rad offset,
     and tracks when either the offset or the model mismatch is removed."""
     low = ["gains.safety=1.5"]
-    assert _worst_rms("so100-enc16", low) > 0.1
+    with pytest.warns(st.RunawayWarning, match="wrist_roll"):  # (simulate says it, too)
+        assert _worst_rms("so100-enc16", low) > 0.1
     assert _worst_rms("so100-enc16", [*low, "initial.q0_offset=[0, 0, 0, 0, 0]"]) < 1e-3
     assert _worst_rms("so100-enc16", [*low, "plant.mass_scale=1.0", "plant.payload=0"]) < 1e-3

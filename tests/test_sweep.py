@@ -121,7 +121,10 @@ def test_sweep_writes_table_summary_and_figures(inline_sweep):
                 "rms_worst", "control_tv", "peak_torque_ratio", "convergence_time",
                 "wall_time_s"):  # fmt: skip
         assert col in t.column_names, col
-    assert set(t.column("status").to_pylist()) == {"ok"}
+    # 0.3 s runs from an offset do not all converge: the status says so, never "ok" for those
+    status, conv = t.column("status").to_pylist(), t.column("converged").to_pylist()
+    assert set(status) <= {"ok", "not-converged", "saturated"}
+    assert all((s == "not-converged") == (not c) for s, c in zip(status, conv, strict=True))
     summ = json.loads((res.directory / "summary.json").read_text())
     assert summ["ranking"] and sorted(summ["ranking"]) == ["ntstc", "stc-linear"]
     s = summ["controllers"][0]

@@ -17,8 +17,6 @@ definite.
 
 from __future__ import annotations
 
-import io
-import logging
 import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -29,6 +27,7 @@ import pinocchio as pin
 
 from . import _urdf
 from ._grippers import Gripper, find_gripper, match_joints, tool_link
+from ._second_reader import LinkInertia, second_reader
 from .errors import MissingMeshWarning, URDFError
 
 __all__ = [
@@ -49,49 +48,6 @@ __all__ = [
 ]
 
 FloatArray = np.ndarray
-
-#: one link's inertial parameters: mass [kg], centre of mass (3,) [m] and rotational inertia
-#: about it (3, 3) [kg m^2], both in the link frame
-LinkInertia = tuple[float, FloatArray, FloatArray]
-
-
-def second_reader(src: _urdf.URDFSource) -> dict[str, LinkInertia]:
-    """Each link's inertial parameters as yourdfpy (an independent URDF parser) reads them.
-
-    Args:
-        src: the URDF source (already checked by :func:`supertwist._urdf.validate`).
-
-    Returns:
-        Link name -> (mass, centre of mass, inertia about it), for the links with an
-        ``<inertial>``; frames in the link frame.
-
-    Raises:
-        URDFError: yourdfpy cannot read the file.
-    """
-    import yourdfpy
-
-    logging.getLogger("yourdfpy").setLevel(logging.ERROR)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            u = yourdfpy.URDF.load(
-                io.BytesIO(src.xml.encode("utf-8")), build_scene_graph=False, load_meshes=False
-            )
-    except Exception as exc:  # noqa: BLE001 - any failure of the second reader is the file's
-        raise URDFError(
-            f"the second URDF reader (yourdfpy) cannot read it: {type(exc).__name__}: {exc}",
-            source=src.label,
-        ) from None
-    out: dict[str, LinkInertia] = {}
-    for link in u.robot.links:
-        ine = link.inertial
-        if ine is None:
-            continue
-        T = np.eye(4) if ine.origin is None else np.asarray(ine.origin, dtype=float)
-        inertia = np.zeros((3, 3)) if ine.inertia is None else np.asarray(ine.inertia, float)
-        R = T[:3, :3]
-        out[link.name] = (float(ine.mass or 0.0), T[:3, 3].copy(), R @ inertia @ R.T)
-    return out
 
 
 def check_link_inertia(name: str, inertial: LinkInertia, label: str) -> None:

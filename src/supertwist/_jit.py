@@ -30,6 +30,8 @@ from typing import Any, TypeVar
 import numba
 from numba.extending import register_jitable
 
+from ._kernel_cache import cached_composition, locate
+
 __all__ = [
     "Kernel",
     "compiled_enabled",
@@ -55,11 +57,14 @@ def jitable_static(cls: type, name: str) -> None:
     """Make the static method ``name`` that ``cls`` itself defines :func:`jitable` (if any).
 
     The component bases call it from ``__init_subclass__``, so that a subclass's scalar kernel
-    compiles into the kernels that call it without a decorator of its own.
+    compiles into the kernels that call it without a decorator of its own. Its location
+    (``cls.name``) is recorded, so that a kernel composed from it can be cached on disk.
     """
     k = cls.__dict__.get(name)
     if isinstance(k, staticmethod):
         jitable(k.__func__)
+        if "<locals>" not in cls.__qualname__:
+            locate(k.__func__, ("attr", cls.__module__, f"{cls.__qualname__}.{name}"))
 
 
 class Kernel:
@@ -150,16 +155,22 @@ _COMPOSED: dict[tuple[Hashable, ...], Kernel] = {}
 def compose(builder: Callable[..., Callable[..., Any]], *parts: Callable[..., Any]) -> Kernel:
     """The kernel ``builder(*parts)``, built once per (builder, parts) in a process.
 
+    The composed function is written out as a generated module and compiled with numba's
+    on-disk cache (:mod:`supertwist._kernel_cache`), so that other processes load it instead of
+    compiling it; where that is not possible (a part made on the fly, caching off), it is the
+    closure ``builder(*parts)``, compiled in this process.
+
     Args:
         builder: returns the composed function, which calls the parts.
         parts: :func:`jitable` functions.
 
     Returns:
-        A :class:`Kernel` (compiled on first use; numba cannot cache closures on disk).
+        A :class:`Kernel` (compiled on first use).
     """
     key = (builder, *parts)
     k = _COMPOSED.get(key)
     if k is None:
-        k = Kernel(builder(*parts), cache=False)
+        fn = cached_composition(builder, parts)
+        k = Kernel(fn, cache=True) if fn is not None else Kernel(builder(*parts), cache=False)
         _COMPOSED[key] = k
     return k

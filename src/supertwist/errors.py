@@ -15,6 +15,7 @@ __all__ = [
     "MissingMeshWarning",
     "ModelCheckError",
     "NumericalError",
+    "RunawayWarning",
     "SimulationError",
     "SupertwistError",
     "URDFError",
@@ -125,6 +126,10 @@ class SimulationError(SupertwistError, RuntimeError):
 
 class FeasibilityWarning(UserWarning):
     """The trajectory needs more torque than the true plant's effort limits allow."""
+
+
+class RunawayWarning(UserWarning):
+    """A closed-loop run in which the arm ran away from its reference (see ``simulate``)."""
 
 
 class MissingMeshWarning(UserWarning):

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from .analysis.metrics import Metrics, compute_metrics
+from .analysis.status import classify
 from .errors import ConfigError, SimulationError, SupertwistError
 from .scenarios import Scenario, load_scenario
 from .sim.result import SimResult, atomic_write
@@ -222,6 +223,9 @@ def _run_into(
     result.meta["complete"] = True
     result.save(stage)
     metrics = compute_metrics(result)
+    metrics.status = classify(
+        result, sc.plant.effort_limits, metrics, resolution=float(sc.sensor.resolution)
+    ).to_dict()
     figs: list[Path] = []
     try:
         _write_text(stage / "metrics.json", json.dumps(metrics.to_dict(), indent=2) + "\n")
@@ -265,6 +269,8 @@ def print_summary(out: RunOutput, stream: Any = None) -> None:
 
         for line in describe_robot(out.robot):
             print(line, file=stream)
+    for line in status_lines(m.status):
+        print(line, file=stream)
     print(f"window     t in [{m.window[0]:g}, {m.window[1]:g}] s", file=stream)
     print(f"rms error                      {fmt(m.rms_error)} rad", file=stream)
     print(f"max error                      {fmt(m.max_error)} rad", file=stream)
@@ -282,3 +288,23 @@ def print_summary(out: RunOutput, stream: Any = None) -> None:
         + (f", figures/ ({len(out.figures)} PNG)" if out.figures else ""),
         file=stream,
     )
+
+
+def status_lines(status: dict[str, Any] | None) -> list[str]:
+    """The status of a run as the lines ``supertwist run`` prints."""
+    if not status:
+        return []
+    tol = f"{status['tolerance']:g} rad"
+    if status.get("tolerance_counts"):
+        tol += f" = {status['tolerance_counts']:.0f} encoder counts"
+    rms = "yes" if status["converged_rms"] else "no"
+    out = [f"status     {status['status']}: {status['reason']} (tolerance {tol}; rms <= "
+           f"{status['rms_tolerance']:g} rad: {rms})"]  # fmt: skip
+    if status["saturated"]:
+        out.append("saturated  " + ", ".join(
+            f"{k} {v:.1%} of the run" for k, v in status["saturated"].items()))  # fmt: skip
+    for f in status["faults"]:
+        end = "still in fault" if f["end"] is None else f"to t = {f['end']:.4g} s"
+        out.append(f"fault      {f['joint']} from t = {f['start']:.4g} s {end} "
+                   f"({'; '.join(f['flags'])})")  # fmt: skip
+    return out

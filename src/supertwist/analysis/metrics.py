@@ -56,6 +56,9 @@ class Metrics:
         observer_convergence_time: first time after which ``|v_hat - v| <= convergence_tolerance``
             [rad/s] and ``|q_hat - q| <= convergence_tolerance`` [rad] for good [s].
         window: [start, end] of the window of the error metrics [s].
+        status: what the run's outcome was (``supertwist.analysis.status``: ``status``,
+            ``converged``, ``saturated``, ``faults``, ``reason``, ...), where it was classified
+            (``supertwist run`` does), else None.
     """
 
     rms_error: list[float]
@@ -71,6 +74,7 @@ class Metrics:
     convergence_tolerance: float
     observer_convergence_time: list[float | None]
     window: list[float]
+    status: dict[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (JSON-ready)."""

@@ -39,7 +39,7 @@ def _figure(w: float, h: float) -> Any:
 
 def _worst(r: ComparisonRow, key: str) -> float:
     vals = [x for x in r.metrics.get(key, []) if x is not None and math.isfinite(x)]
-    return max(vals) if vals and r.status == "ok" else math.nan
+    return max(vals) if vals and r.completed else math.nan
 
 
 def ranked_rows(comp: Comparison) -> tuple[list[ComparisonRow], list[ComparisonRow]]:

@@ -64,9 +64,9 @@ def to_markdown(comp: Comparison, wall: float | None = None) -> str:
         "|---|---|" + "---|" * len(PER_JOINT) + "---|",
     ]
     for r in comp.rows:
-        if r.status == "ok":
+        if r.completed:
             cells = [_fmt(r.metrics[k]) for k in PER_JOINT]
-            status = "ok"
+            status = r.status if r.status == "ok" else f"**{r.status}**"
         else:
             when = f" at t = {r.diverged_at:g} s" if r.diverged_at is not None else ""
             status = f"**{r.status}**{when}"
@@ -81,7 +81,7 @@ def to_markdown(comp: Comparison, wall: float | None = None) -> str:
         )
         lines.append("")
     for r in comp.rows:
-        if r.status != "ok" and r.message:
+        if r.status != "ok" and r.message:  # (why it did not track)
             lines.append(f"- {r.label}: {r.message.splitlines()[0]}")
     if wall is not None:
         lines += ["", f"Total wall time {wall:.1f} s."]

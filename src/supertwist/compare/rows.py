@@ -52,7 +52,9 @@ class ComparisonRow:
     Attributes:
         controller: registered name.
         oracle: True when it read the plant's true velocity (not position-only).
-        status: ``"ok"``, ``"diverged"`` (the closed loop blew up) or ``"error"``.
+        status: what the run's outcome was (:mod:`supertwist.analysis.status`): ``"ok"``
+            (it tracked), ``"saturated"``, ``"not-converged"``, ``"fault"``, ``"diverged"``
+            (the closed loop blew up), or ``"error"`` (the controller could not be built).
         diverged_at: time of the divergence [s] (None unless diverged).
         metrics: per-joint lists of :data:`PER_JOINT` (empty unless ok).
         wall_time_s: wall time of the simulation [s].
@@ -72,13 +74,18 @@ class ComparisonRow:
     tau: np.ndarray | None = None
 
     @property
+    def completed(self) -> bool:
+        """True when the run finished (its metrics exist), whatever its status."""
+        return self.status not in ("diverged", "error")
+
+    @property
     def label(self) -> str:
         """Name for tables and legends (oracles marked)."""
         return f"{self.controller} (oracle)" if self.oracle else self.controller
 
     def finite(self) -> bool:
         """True when ok and every metric is a finite number (a convergence time exists)."""
-        if self.status != "ok":
+        if not self.completed:
             return False
         vals = [x for k in PER_JOINT for x in self.metrics.get(k, [None])]
         return all(x is not None and math.isfinite(x) for x in vals) and math.isfinite(

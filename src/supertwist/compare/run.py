@@ -25,6 +25,7 @@ from typing import Any, TextIO
 import numpy as np
 
 from ..analysis.metrics import compute_metrics
+from ..analysis.status import classify
 from ..control.registry import CONTROLLERS
 from ..errors import ConfigError, SimulationError
 from ..scenarios import Scenario, load_scenario
@@ -95,11 +96,13 @@ def _run(sc: Scenario, name: str) -> ComparisonRow:
         )
     m = compute_metrics(r)
     metrics = {k: list(getattr(m, k)) for k in PER_JOINT}
+    st = classify(r, sc.plant.effort_limits, m, resolution=float(sc.sensor.resolution))
     return ComparisonRow(
         name,
         oracle,
-        "ok",
+        st.status,
         metrics=metrics,
+        message="" if st.ok else st.reason,
         wall_time_s=float(r.meta.get("wall_time_s", float("nan"))),
         t=_downsample(r.t, _PLOT_POINTS),
         error=_downsample(r.error, _PLOT_POINTS),
@@ -199,9 +202,9 @@ def _progress(
 
     def report(row: ComparisonRow) -> None:
         rows[row.controller] = row
-        if row.status == "ok":
+        if row.completed:
             rms = ", ".join(f"{x:.2e}" for x in row.metrics["rms_error"])  # type: ignore[str-format]
-            what = f"rms error [{rms}] rad"
+            what = f"rms error [{rms}] rad" + ("" if row.status == "ok" else f"  {row.status}")
         elif row.status == "diverged":
             what = f"DIVERGED at t = {row.diverged_at:g} s"
         else:

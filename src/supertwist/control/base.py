@@ -20,6 +20,7 @@ import numpy as np
 from .._jit import use_compiled
 from ..dynamics import Dynamics
 from ..errors import ConfigError, FaultError, NumericalError
+from .reference import ReferenceBlend
 from .saturation import (
     D_HAT,
     HI,
@@ -176,6 +177,9 @@ class Controller(ABC):
         self._k_last = 0
         self._oracle_fed = False
         self._ready = False
+        #: the reference blend from the measured start (``blend.time`` [s], 0: none); see
+        #: :mod:`supertwist.control.reference`
+        self.blend = ReferenceBlend(self.n, self.dt)
         self._set_limits()
         self._bind_kernels()
 
@@ -228,6 +232,7 @@ class Controller(ABC):
         self.Z_oracle[0] = y0
         self._oracle_fed = False
         self._ready = True
+        self.blend.reset(None if v0 is None else self._check_vec(v0, "v0"))
         if self.observer is not None:
             self.observer.reset(y0, None if v0 is None else self._check_vec(v0, "v0"))
         self._sync_estimates()
@@ -274,6 +279,8 @@ class Controller(ABC):
             k, steps = self._clock(t)
             if steps > max(1, round(self.max_gap / self.dt)) and self._started:
                 steps = self._gap(t, steps, y)
+        if self.blend.on:
+            qd, vd, ad = self.blend.apply(k, y, qd, vd, ad)
         p1 = self._kn_period1
         if steps == 1 and p1 is not None:
             tau = p1(y, qd, vd, ad)
@@ -299,6 +306,8 @@ class Controller(ABC):
         Returns:
             The torque buffer [N m] (valid until the next period; copy it to keep it).
         """
+        if self.blend.on:
+            qd, vd, ad = self.blend.apply(self._k_last + steps, y, qd, vd, ad)
         p1 = self._kn_period1
         if steps == 1 and p1 is not None:
             if p1(y, qd, vd, ad) is None:

@@ -39,6 +39,7 @@ from .health.checks import (
     Health,
     HealthBounds,
     HealthConfig,
+    flag_names,
 )
 from .period import FAULT, OK, PERIOD_SIG, REJECTED, no_step, pack, period_kernel
 from .saturation import FCOUNT, FLAGS, INNOV, Q_HAT, TAU, Y_USED, U
@@ -150,6 +151,10 @@ class ComputedTorqueController(Controller):
         self.XS = surface.initial_state(robot.dof)
         self.PS = self.PL = np.zeros((0, robot.dof))
         self.HB = np.zeros((NHB, robot.dof))
+        #: the faults of the run since the reset: joint, start and end [s] (None: still in
+        #: fault), and the flags that raised it
+        self.fault_log: list[dict[str, Any]] = []
+        self._open_faults: dict[int, dict[str, Any]] = {}
         self._params_bound = False
         self._kn_period1 = None
         super().__init__(robot, dt, observer, bool(saturate), effort_limits)
@@ -263,12 +268,15 @@ class ComputedTorqueController(Controller):
         )  # fmt: skip
         om, odata, cm, cdata = od.model, od.data, cd.model, cd.data
         tau, u, v, yu = out[TAU], out[U], Z[obs.VELOCITY], out[Y_USED]
+        open_faults = self._open_faults
 
         def period1(y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray) -> Any:
             code = period(
                 Z, yp, aba(om, odata, yp, v, tau), ho, True, y, qd, vd, ad, h, X, XS, out, K, L
             )
             if code == OK:
+                if open_faults:  # (the first healthy period after a fault: log its end)
+                    self._log_faults()
                 t = rnea(cm, cdata, yu, v, u)
                 if sat(t, out):  # (t saturated in place: a new array, returned as it is)
                     return t
@@ -277,6 +285,8 @@ class ComputedTorqueController(Controller):
         return period1
 
     def _reset_states(self, y0: np.ndarray) -> None:
+        self.fault_log.clear()
+        self._open_faults.clear()
         self.X[:] = 0.0
         self.XS[:] = self.surface.initial_state(self.n)
         _check_health(self.health_config)
@@ -298,6 +308,8 @@ class ComputedTorqueController(Controller):
         """After the period kernel: the torque (one RNEA), the fault reaction, or a rejection."""
         if code == REJECTED:
             return False
+        if code == FAULT or self._open_faults:
+            self._log_faults()
         if code == FAULT:
             self._react()
             return True
@@ -376,6 +388,19 @@ class ComputedTorqueController(Controller):
         return Health.from_rows(
             out[INNOV], self.HB[HB_THR], out[FLAGS], out[FCOUNT], nf, reaction
         )  # fmt: skip
+
+    def _log_faults(self) -> None:
+        """Log the joints entering or leaving fault this period in :attr:`fault_log`."""
+        nf = int(self.health_config.fault_periods)
+        now = {int(j) for j in np.flatnonzero(self.out[FCOUNT] >= nf)}
+        t, names, open_ = self._t_next(), self.robot.joint_names, self._open_faults
+        for j in sorted(now - set(open_)):
+            flags = int(self.out[FLAGS, j])
+            entry = {"joint": names[j], "start": t, "end": None, "flags": flag_names(flags)}
+            self.fault_log.append(entry)
+            open_[j] = entry
+        for j in sorted(set(open_) - now):
+            open_.pop(j)["end"] = t
 
     def _react(self) -> None:
         """A fault this period: raise, hold the last torque, or gravity compensation only."""

@@ -18,12 +18,18 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._jit import kernel
-from ..errors import ConfigError, FeasibilityWarning, NumericalError, SimulationError
+from ..errors import (
+    ConfigError,
+    FeasibilityWarning,
+    NumericalError,
+    SimulationError,
+)
 from ..registry import replacements
 from .feasibility import torque_shortfalls
 from .plant import Q_MAX, V_MAX, Plant
 from .result import SimResult
 from .rk4 import D1, TAU, TAUS, Q, V
+from .runaway import check_runaway
 
 if TYPE_CHECKING:
     from .spec import SimSpec
@@ -109,6 +115,7 @@ def simulate(
     controller: Any = None,
     record_every: int | None = None,
     feasibility: bool = True,
+    strict: bool = False,
 ) -> SimResult:
     """Run the closed loop of a scenario.
 
@@ -128,27 +135,26 @@ def simulate(
         record_every: record one period in K (K >= 1); the loop itself is unchanged.
         feasibility: warn (``FeasibilityWarning``) before the run when the trajectory needs more
             torque than the true plant's effort limits (a sweep of many draws turns it off).
+        strict: raise a :class:`~supertwist.SimulationError` when the arm runs away (a joint
+            more than :data:`~supertwist.sim.runaway.RUNAWAY` rad from its reference), instead of a
+            :class:`~supertwist.RunawayWarning`.
 
     Returns:
         The recorded :class:`SimResult`.
 
     Raises:
-        SimulationError: the state went non-finite or ran away, or the controller produced a
-            non-finite torque. The signals up to the last good step are in ``exc.result``;
-            ``exc.time`` and ``exc.last_state`` say where.
+        SimulationError: the state went non-finite or beyond the plant's bounds, the controller
+            produced a non-finite torque, or (with ``strict``) the arm ran away. The signals
+            up to the last good step are in ``exc.result``; ``exc.time`` and
+            ``exc.last_state`` say where.
         KeyboardInterrupt: the run was interrupted; the signals so far are in
             ``exc.partial_result``.
     """
     every = getattr(scenario, "record_every", 1) if record_every is None else record_every
     if isinstance(every, bool) or not isinstance(every, int) or every < 1:
         raise ConfigError(f"record_every must be an integer >= 1, got {every!r}")
-    for problem in torque_shortfalls(scenario) if feasibility else []:
-        warnings.warn(
-            f"scenario {scenario.name!r}: the trajectory is not feasible: {problem}; the "
-            "controller will saturate (slow the trajectory down or lighten the payload)",
-            FeasibilityWarning,
-            stacklevel=2,
-        )
+    if feasibility:
+        _warn_infeasible(scenario)
     ctrl = scenario.controller if controller is None else controller
     loop = _Loop(scenario, ctrl, live, every)
     bar = _progress(loop.n_steps, progress, scenario.name)
@@ -174,7 +180,20 @@ def simulate(
     finally:
         if bar is not None:
             bar.close()
-    return loop.result(loop.rows, time.perf_counter() - wall0, None)
+    result = loop.result(loop.rows, time.perf_counter() - wall0, None)
+    check_runaway(result, scenario.name, strict)
+    return result
+
+
+def _warn_infeasible(scenario: SimSpec) -> None:
+    """Warn (FeasibilityWarning) when the trajectory needs more torque than the plant has."""
+    for problem in torque_shortfalls(scenario):
+        warnings.warn(
+            f"scenario {scenario.name!r}: the trajectory is not feasible: {problem}; the "
+            "controller will saturate (slow the trajectory down or lighten the payload)",
+            FeasibilityWarning,
+            stacklevel=3,
+        )
 
 
 class _Loop:
@@ -317,6 +336,9 @@ class _Loop:
         }
         if failure:
             meta["failure"] = failure
+        faults = getattr(self.ctrl, "fault_log", None)
+        if faults:
+            meta["faults"] = [dict(f) for f in faults]
         replaced = replacements()
         if replaced:  # (a plugin replaced a registered component: say which ran)
             meta["replaced_components"] = replaced

@@ -52,7 +52,8 @@ def plot_ecdf(table: Any, controllers: Sequence[str], path: Path) -> Path:
     rms = np.asarray(_col(table, "rms_worst"), dtype=float)
     for name in controllers:
         m = ctrl == name
-        x = np.sort(rms[m & (status == "ok")])
+        finished = (status != "diverged") & (status != "error")
+        x = np.sort(rms[m & finished])
         if m.sum() == 0 or x.size == 0:
             continue
         y = np.arange(1, x.size + 1) / m.sum()

@@ -55,8 +55,10 @@ def reproduce_command(directory: Path, controller: str, overrides: Sequence[str]
 def _stats(rows: dict[str, np.ndarray], name: str) -> dict[str, Any]:
     """The summary numbers of one controller from its columns."""
     n = int(rows["draw"].size)
-    ok = rows["status"] == "ok"
+    status = rows["status"]
+    ok = (status != "diverged") & (status != "error")  # (the run finished: its metrics exist)
     conv = int(np.count_nonzero(rows["converged"]))
+    conv_rms = int(np.count_nonzero(rows["converged_rms"])) if "converged_rms" in rows else 0
     rms = np.where(ok, rows["rms_worst"], np.inf)
     rms = np.where(np.isnan(rms), np.inf, rms)
     lo, hi = wilson(conv, n)
@@ -68,12 +70,18 @@ def _stats(rows: dict[str, np.ndarray], name: str) -> dict[str, Any]:
     return {
         "controller": name,
         "draws": n,
-        "ok": int(np.count_nonzero(ok)),
-        "diverged": int(np.count_nonzero(rows["status"] == "diverged")),
-        "error": int(np.count_nonzero(rows["status"] == "error")),
+        "ok": int(np.count_nonzero(status == "ok")),
+        "not_converged": int(np.count_nonzero(status == "not-converged")),
+        "saturated": int(np.count_nonzero(status == "saturated")),
+        "fault": int(np.count_nonzero(status == "fault")),
+        "diverged": int(np.count_nonzero(status == "diverged")),
+        "error": int(np.count_nonzero(status == "error")),
         "converged": conv,
         "convergence_rate": conv / n if n else float("nan"),
         "convergence_rate_ci95": [lo, hi],
+        "converged_rms": conv_rms,
+        "convergence_rate_rms": conv_rms / n if n else float("nan"),
+        "convergence_rate_rms_ci95": list(wilson(conv_rms, n)),
         "rms_worst_p50": _q(rms, 0.5),
         "rms_worst_p95": _q(rms, 0.95),
         "rms_worst_max": float(rms.max()) if n else float("nan"),
@@ -116,6 +124,8 @@ def summarize(
     """
     n_joints = len(base.get("initial", {}).get("q0", []))
     cols = {c: np.asarray(table.column(c).to_pylist()) for c in _SUMMARY_COLUMNS}
+    if "converged_rms" in table.column_names:  # (absent from the parts of earlier releases)
+        cols["converged_rms"] = np.asarray(table.column("converged_rms").to_pylist())
     for c in ("rms_worst", "control_tv", "peak_torque_ratio", "diverged_at"):
         cols[c] = np.asarray(table.column(c).to_numpy(zero_copy_only=False), dtype=float)
     per = []
@@ -152,15 +162,24 @@ def to_markdown(summ: dict[str, Any]) -> str:
         "",
         "Varied: " + (", ".join(f"`{v}`" for v in summ["vary"]) or "nothing") + ".",
         "",
-        "| controller | converged | rate [95 % CI] | diverged | rms worst joint p50 / p95 / "
-        "max [rad] | TV p50 [N m] | peak torque / limit |",
-        "|---|---|---|---|---|---|---|",
+        "Converged: every joint within 5e-3 rad of its reference over the second half of the "
+        "run (max criterion); rms: the worst joint's rms within 1e-3 rad. Statuses: ok (tracked), "
+        "saturated, not-converged, fault (in fault at the end), diverged.",
+        "",
+        "| controller | converged | rate [95 % CI] | rms <= 1e-3 [95 % CI] | ok / saturated / "
+        "not-converged / fault / diverged | rms worst joint p50 / p95 / max [rad] | TV p50 "
+        "[N m] | peak torque / limit |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for s in summ["controllers"]:
         lo, hi = s["convergence_rate_ci95"]
+        rlo, rhi = s.get("convergence_rate_rms_ci95", [float("nan")] * 2)
         lines.append(
             f"| {s['controller']} | {s['converged']}/{s['draws']} | "
-            f"{s['convergence_rate']:.3f} [{lo:.3f}, {hi:.3f}] | {s['diverged']} | "
+            f"{s['convergence_rate']:.3f} [{lo:.3f}, {hi:.3f}] | "
+            f"{s.get('convergence_rate_rms', float('nan')):.3f} [{rlo:.3f}, {rhi:.3f}] | "
+            f"{s['ok']} / {s.get('saturated', 0)} / {s.get('not_converged', 0)} / "
+            f"{s.get('fault', 0)} / {s['diverged']} | "
             f"{_fmt(s['rms_worst_p50'])} / {_fmt(s['rms_worst_p95'])} / "
             f"{_fmt(s['rms_worst_max'])} | {_fmt(s['control_tv_p50'])} | "
             f"{_fmt(s['peak_torque_ratio_max'])} |"

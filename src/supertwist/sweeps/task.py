@@ -19,7 +19,8 @@ from typing import Any
 import numpy as np
 
 from ..analysis.metrics import compute_metrics
-from ..errors import MissingMeshWarning, SimulationError
+from ..analysis.status import classify
+from ..errors import MissingMeshWarning, RunawayWarning, SimulationError
 from ..scenarios.build import Scenario, build_scenario
 from ..sim.simulate import simulate
 from .draws import draw_config
@@ -51,8 +52,11 @@ def result_columns(n: int) -> list[tuple[str, str]]:
     cols = [
         ("status", "s"),
         ("converged", "b"),
+        ("converged_rms", "b"),
         ("oracle", "b"),
         ("diverged_at", "f"),
+        ("faults", "i"),
+        ("saturated_fraction", "f"),
     ]
     for metric in ("rms_error", "max_error"):
         cols += [(f"{metric}_j{j + 1}", "f") for j in range(n)]
@@ -70,7 +74,7 @@ def result_columns(n: int) -> list[tuple[str, str]]:
 def _empty(n: int) -> dict[str, Any]:
     """A row with every result null (a value that does not exist is null, not NaN)."""
     row: dict[str, Any] = dict.fromkeys((k for k, _ in result_columns(n)), None)
-    row.update(converged=False, oracle=False, message="")
+    row.update(converged=False, converged_rms=False, oracle=False, message="")
     return row
 
 
@@ -91,7 +95,13 @@ def _fill_metrics(row: dict[str, Any], sc: Scenario, result: Any) -> None:
     finite = all(math.isfinite(t) for t in times)
     row["convergence_time"] = float(max(times)) if finite else None
     # converged: every joint within the tolerance over the whole metrics window (second half)
-    row["converged"] = finite and max(times) <= float(m.window[0]) + 1e-12
+    st = classify(result, sc.plant.effort_limits, m, resolution=float(sc.sensor.resolution))
+    row["converged"], row["converged_rms"] = st.converged, st.converged_rms
+    row["status"] = st.status
+    row["faults"] = len(st.faults)
+    row["saturated_fraction"] = max(st.saturated_in_window.values(), default=0.0)
+    if not st.ok:
+        row["message"] = st.reason
 
 
 def run_one(sc: Scenario, name: str) -> dict[str, Any]:
@@ -102,9 +112,10 @@ def run_one(sc: Scenario, name: str) -> dict[str, Any]:
     try:
         ctrl = sc.make_controller(name)
         row["oracle"] = bool(getattr(ctrl, "uses_oracle", False))
-        result = simulate(sc, controller=ctrl, feasibility=False)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RunawayWarning)  # (the status says it)
+            result = simulate(sc, controller=ctrl, feasibility=False)
         _fill_metrics(row, sc, result)
-        row["status"] = "ok"
     except SimulationError as exc:
         row["status"] = "diverged"
         row["diverged_at"] = float(exc.time) if exc.time is not None else None

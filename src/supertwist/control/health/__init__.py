@@ -17,6 +17,7 @@ from .checks import (
     HealthBounds,
     HealthConfig,
     Status,
+    flag_names,
 )
 
 __all__ = [
@@ -32,4 +33,5 @@ __all__ = [
     "HealthBounds",
     "HealthConfig",
     "Status",
+    "flag_names",
 ]

@@ -37,6 +37,7 @@ __all__ = [
     "HealthBounds",
     "HealthConfig",
     "Status",
+    "flag_names",
 ]
 
 #: flag bits of the FLAGS row
@@ -57,6 +58,11 @@ _FLAG_NAMES = {
     SAMPLE_REPLACED: "measurement replaced by the prediction (absurd or stale sample)",
     SATURATED: "torque at its limit",
 }
+
+
+def flag_names(bits: int) -> list[str]:
+    """The names of the checks a FLAGS value holds."""
+    return [v for k, v in _FLAG_NAMES.items() if bits & k]
 
 
 @dataclass
@@ -153,7 +159,7 @@ class Health:
     ) -> Health:  # fmt: skip
         """Build the report from the kernel's rows."""
         bits = flags.astype(np.int64)
-        names = [[v for k, v in _FLAG_NAMES.items() if b & k] for b in bits]
+        names = [flag_names(int(b)) for b in bits]
         faulty = [int(j) for j in np.flatnonzero(count >= nfault)]
         status: Status = "fault" if faulty else ("degraded" if bits.any() else "ok")
         return Health(status, innov.copy(), thr.copy(), names, count.copy(), faulty, reaction)

@@ -30,6 +30,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from ..._jit import Kernel, compose, jitable, jitable_static
+from ..._kernel_cache import locate
 from ..._math import param_matrix
 from ...errors import ConfigError
 from ...params import STR, KernelLayoutError, Spec, audit_rows, bind_args, signature
@@ -187,6 +188,8 @@ def with_state(cls: type[Surface]) -> Callable[..., Any]:
             return k(e, ev, P, j)
 
         fn = _STATEFUL[cls] = jitable(kernel)
+        if "<locals>" not in cls.__qualname__:  # (so that a composition can be cached)
+            locate(fn, ("call", __name__, "with_state", ("attr", cls.__module__, cls.__qualname__)))
     return fn
 
 
