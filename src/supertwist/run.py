@@ -5,7 +5,8 @@ The output directory is locked for the run (a second run into it fails at once,
 moved into place when the run ends: the previous run's files are removed first, ``meta.json``
 (the last file of a result) before anything else and back last, so the folder never holds a
 mix of two runs' files that loads. SIGINT and SIGTERM stop the simulation, and the signals
-computed so far are saved with ``complete: false`` in ``meta.json``.
+computed so far are saved with ``complete: false`` in ``meta.json``; a run stopped before its
+first period saves nothing and leaves the previous result in place.
 """
 
 from __future__ import annotations
@@ -178,7 +179,8 @@ def run_scenario(
     locked; the files are staged and moved into place at the end, replacing the previous
     run's (module docstring). When the run diverges or is interrupted (SIGINT, SIGTERM), the
     signals computed so far are saved (``meta.json``: ``complete: false`` and the reason) and
-    the exception is raised again.
+    the exception is raised again; interrupted before its first period, it saves nothing and
+    ``out`` keeps its previous result.
 
     Args:
         scenario: built-in name, TOML path, or a built :class:`Scenario`.
@@ -216,7 +218,8 @@ def _run_into(
         _save_partial(getattr(exc, "result", None), stage, d, "diverged")
         raise
     except KeyboardInterrupt as exc:
-        _save_partial(getattr(exc, "partial_result", None), stage, d, "interrupted")
+        if not _save_partial(getattr(exc, "partial_result", None), stage, d, "interrupted"):
+            exc.detail = f"before the first period: nothing saved, {d} is as it was"  # type: ignore[attr-defined]
         raise
     result.meta["complete"] = True
     result.save(stage)
@@ -235,14 +238,20 @@ def _run_into(
     return RunOutput(d, result, metrics, [d / "figures" / p.name for p in figs])
 
 
-def _save_partial(partial: SimResult | None, stage: Path, d: Path, why: str) -> None:
-    """Save the signals of a run that stopped early, ``complete: false``, and commit them."""
-    if partial is None:
-        return
+def _save_partial(partial: SimResult | None, stage: Path, d: Path, why: str) -> bool:
+    """Save the signals of a run that stopped early, ``complete: false``, and commit them.
+
+    A run stopped before its first period (during the start-up: the kernels' compilation, the
+    controller's reset) has nothing to save: ``d`` keeps its previous result and this returns
+    False.
+    """
+    if partial is None or int(partial.meta.get("steps", partial.t.size - 1)) < 1:
+        return False
     partial.meta["complete"] = False
     partial.meta["stopped"] = why
     partial.save(stage)
     commit(stage, d)
+    return True
 
 
 def print_summary(out: RunOutput, stream: Any = None) -> None:

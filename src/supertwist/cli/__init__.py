@@ -61,9 +61,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(getattr(exc, "exit_code", EXIT_USAGE))
     except KeyboardInterrupt as exc:
         signum = int(getattr(exc, "signum", 2))
-        print(
-            f"supertwist: interrupted ({'SIGTERM' if signum == 15 else 'SIGINT'})", file=sys.stderr
-        )
+        detail = f" {exc.detail}" if getattr(exc, "detail", None) else ""
+        print(f"supertwist: interrupted ({'SIGTERM' if signum == 15 else 'SIGINT'}){detail}",
+              file=sys.stderr)  # fmt: skip
         return 128 + signum
     except MemoryError:
         print("supertwist: error: out of memory; shorten the run or use --record-every K",
