@@ -45,6 +45,8 @@ TOP_KEYS = {
 }
 #: largest scenario file read [bytes]
 MAX_SCENARIO_BYTES = 4 * 2**20
+#: deepest nesting of tables and arrays in a scenario or a --set (the built-in ones: 3)
+MAX_DEPTH = 32
 ROBOT_KEYS = {"source", "gravity", "lock_joints", "tip"}
 PLANT_KEYS = {"mass_scale", "inertia_scale", "payload", "relative", "seed"}
 INITIAL_KEYS = {"q0", "v0", "q0_offset"}
@@ -68,6 +70,8 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
             value = tomllib.loads(f"v = {raw}")["v"]
         except tomllib.TOMLDecodeError:
             value = raw
+        except RecursionError:  # (the parser recursed deeper than Python allows)
+            raise _too_deep(f"--set {item[:40]!r}") from None
         node = out
         parts = key.split(".")
         if not all(parts):
@@ -80,6 +84,7 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
                     "it cannot also be a table"
                 )
         node[parts[-1]] = value
+        _within_depth(out, f"--set {item[:40]!r}")
     return out
 
 
@@ -125,9 +130,31 @@ def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
             f"({', '.join(builtin_scenarios())}) and not a .toml file"
         )
     try:
-        return tomllib.loads(text), label
+        return _within_depth(tomllib.loads(text), label), label
     except tomllib.TOMLDecodeError as exc:
         raise ConfigError(f"{label}: invalid TOML: {exc}") from None
+    except RecursionError:  # (the parser recursed deeper than Python allows)
+        raise _too_deep(label) from None
+
+
+def _too_deep(label: str) -> ConfigError:
+    """The error of a tree nested deeper than MAX_DEPTH."""
+    return ConfigError(
+        f"{label}: tables and arrays nested more than {MAX_DEPTH} deep; a scenario needs 3 "
+        "levels at most"
+    )
+
+
+def _within_depth(tree: Any, label: str) -> Any:
+    """``tree`` itself; ConfigError when tables and arrays nest more than MAX_DEPTH below it."""
+    stack = [(tree, 0)]
+    while stack:
+        node, depth = stack.pop()
+        if depth > MAX_DEPTH:
+            raise _too_deep(label)
+        items = node.values() if isinstance(node, dict) else node
+        stack.extend((c, depth + 1) for c in items if isinstance(c, dict | list))
+    return tree
 
 
 def check_table(table: Any, valid: set[str], where: str) -> dict[str, Any]:
