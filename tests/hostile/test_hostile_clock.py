@@ -96,9 +96,9 @@ def test_a_time_too_large_to_resolve_a_period_is_refused(t, paper):
     """1e12 s moves in steps of 1.2e-4 s, more than a tenth of the 1e-4 s period."""
     ctrl = _started(paper)
     y, qd, vd, ad = _inputs(paper)
-    with pytest.raises(st.ConfigError, match="too large to tell periods"):
+    with pytest.raises(st.ConfigError, match="fine enough to tell periods"):
         ctrl.update(t, y, qd, vd, ad)
-    with pytest.raises(st.ConfigError, match="too large to tell periods"):
+    with pytest.raises(st.ConfigError, match="fine enough to tell periods"):
         ctrl.reset(t, y)
 
 

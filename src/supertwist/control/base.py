@@ -65,8 +65,7 @@ def fast_path_available() -> bool:
 
 
 _F8 = np.dtype(np.float64)
-#: what the clock refuses as a time even where ``float()`` would convert it
-_NOT_A_TIME = (str, bytes, bytearray, bool, np.bool_)
+_NOT_A_TIME = (str, bytes, bytearray, bool, np.bool_)  # (refused even where float() converts)
 
 
 @runtime_checkable
@@ -107,7 +106,8 @@ class Controller(ABC):
     Use: ``reset(t0, y0)`` once, then ``update(t, y, qd, vd, ad)`` at ``t = t0 + k dt``. The first
     update may be at ``t0`` itself. A call that skips periods (a missed sample) advances the
     internal states over the whole gap, holding the last torque (up to ``max_gap`` and
-    :attr:`max_catch_up`; beyond, the gap policy); a call that does not move time forward raises. One instance per control loop: instances are not thread-safe.
+    :attr:`max_catch_up`; beyond, the gap policy); a call that does not move time forward
+    raises. One instance per control loop: instances are not thread-safe.
 
     Oracle controllers (``uses_oracle = True``, e.g. ``ctc-pd-oracle``) are not position-only:
     they need the plant's true velocity, given with :meth:`feed_oracle` before each update
@@ -139,8 +139,7 @@ class Controller(ABC):
     #: None, with no state changed, when an input is not finite; set by subclasses in
     #: :meth:`_bind_kernels`. None: :meth:`_step` serves every period
     _kn_period1: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], Any] | None = None
-    #: the most periods one update integrates to catch up on a gap (each is one observer step,
-    #: 1.5-3 us): a longer gap, like one longer than ``max_gap``, gets the ``gap_policy``
+    #: most periods one update catches up on (each an observer step); beyond, the gap policy
     max_catch_up: int = 100
 
     def __init__(
@@ -215,13 +214,9 @@ class Controller(ABC):
         Parameters (gains, limits) are read here: change them before calling it.
 
         Args:
-            t0: start time [s]: a finite number (the time base of the following updates).
+            t0: start time [s] (a finite number: not NaN, inf, a string or a bool).
             y0: measured joint positions [rad].
             v0: initial velocity guess for the observer (default 0).
-
-        Raises:
-            ConfigError: ``t0`` is not a finite number (NaN, inf, a string, a bool), or ``y0``
-                / ``v0`` is malformed. Nothing changes then.
         """
         t0 = self._check_time(t0, "reset time t0")
         y0 = self._check_vec(y0, "y0")
@@ -256,17 +251,11 @@ class Controller(ABC):
         Returns:
             The joint torque (n,) [N m] to hold until the next period (saturated).
 
-        A gap (periods skipped since the last update, or since :meth:`reset` for the first)
-        is caught up period by period up to ``max_gap`` [s] and :attr:`max_catch_up` periods;
-        beyond either, ``gap_policy`` applies, so no update does more than
-        :attr:`max_catch_up` observer steps whatever the time given.
-
         Raises:
-            ConfigError: non-finite or wrongly shaped input, a time that is not a finite number
-                (NaN, inf, a string, a bool) or does not move forward, update before reset, or
-                (oracle controllers) no true velocity fed. A rejected sample changes nothing
-                (as if it had been skipped).
-            FaultError: a gap beyond the limits with ``gap_policy = "raise"``.
+            ConfigError: non-finite or wrongly shaped input or time (a string...), time not
+                moving forward, update before reset, or (oracle controllers) no true velocity
+                fed. A rejected sample changes nothing (as if it had been skipped).
+            FaultError: a gap beyond the limits of :meth:`_gap` with ``gap_policy = "raise"``.
             NumericalError: the control law produced a non-finite torque.
         """
         arr, f8 = np.ndarray, _F8  # (float64 arrays pass as they are, without a call)
@@ -281,10 +270,8 @@ class Controller(ABC):
         sh = self._shape
         if y.shape != sh or qd.shape != sh or vd.shape != sh or ad.shape != sh:
             self._reject(y, qd, vd, ad)
-        try:  # the common case inline: the next period after an accepted one
-            tf: Any = t
-            if type(t) is not float:  # (a NumPy float: arithmetic on it costs ten times more)
-                tf = None if isinstance(t, _NOT_A_TIME) else float(t)  # (None: _clock refuses)
+        try:  # the common case inline (a NumPy float's arithmetic costs ten times a float's)
+            tf: Any = t if type(t) is float else None if isinstance(t, _NOT_A_TIME) else float(t)
             k = round((tf - self._t0) / self.dt)
             steps = k - self._k_last if self._started else 0
         except (TypeError, ValueError, OverflowError):
@@ -392,26 +379,19 @@ class Controller(ABC):
         return None
 
     def _gap(self, k: int, steps: int, y: np.ndarray) -> int:
-        """The periods to integrate for an update at period ``k``, ``steps`` after the last.
+        """Periods to integrate for an update at period ``k``, ``steps`` after the last (or reset).
 
-        ``steps`` itself within :attr:`max_gap` and :attr:`max_catch_up` (also for the first
-        update after a reset); beyond, :attr:`gap_policy`: ``"reset"`` restarts the observer at
-        the measurement y (velocity and disturbance estimates 0; the law's integrators are
-        kept) and returns 0 periods to integrate, so the update costs the same as any other;
-        ``"raise"`` raises a FaultError.
+        ``steps`` within :attr:`max_gap` and :attr:`max_catch_up`; beyond, :attr:`gap_policy`:
+        ``"reset"`` restarts the observer at the measurement y (velocity and disturbance
+        estimates 0; the law's integrators are kept) and returns 0, so the update costs the
+        same as any other (whatever the time given); ``"raise"`` raises a FaultError.
         """
-        limit = max(1, int(self.max_catch_up))
-        if self.max_gap < limit * self.dt:
-            limit = max(1, round(self.max_gap / self.dt))
-        if steps <= limit:
+        if steps <= max(1, min(self.max_catch_up, self.max_gap / self.dt + 0.5)):
             return steps
         if self.gap_policy == "raise" or not np.isfinite(y).all():
-            since = (
-                f"the last update at t = {self._t_last():.6g}"
-                if self._started
-                else f"reset(t0 = {self._t0:.6g}) (a first update in epoch seconds after "
-                "reset(0.0)? reset at the first measurement's time)"
-            )
+            since = f"the last update at t = {self._t_last():.6g}" if self._started else (
+                f"reset(t0 = {self._t0:.6g}) (epoch seconds after reset(0.0)? reset at the "
+                "first measurement's time)")  # fmt: skip
             raise FaultError(
                 f"{self.name}: {steps} periods ({steps * self.dt:.6g} s) since {since}, more "
                 f"than max_gap = {self.max_gap} s or max_catch_up = {self.max_catch_up} "
@@ -487,20 +467,13 @@ class Controller(ABC):
 
     def _check_time(self, t: Any, what: str) -> float:
         """``t`` as a float: a finite number (not a string or bool) that resolves a period."""
-        if isinstance(t, _NOT_A_TIME):
-            raise ConfigError(f"{what} must be a number [s], got {t!r} ({type(t).__name__})")
         try:
-            tf = float(t)
+            tf = math.nan if isinstance(t, _NOT_A_TIME) else float(t)
         except (TypeError, ValueError):
-            raise ConfigError(f"{what} must be a number [s], got {t!r}") from None
-        if not math.isfinite(tf):
-            raise ConfigError(f"{what} must be finite [s], got {tf}")
-        if math.ulp(tf) > 0.1 * self.dt:
-            raise ConfigError(
-                f"{what} = {tf:g} s is too large to tell periods of {self.dt} s apart (a float "
-                f"that large moves in steps of {math.ulp(tf):.3g} s); count time from the "
-                "loop's start"
-            )
+            tf = math.nan
+        if not (math.isfinite(tf) and math.ulp(tf) <= 0.1 * self.dt):
+            msg = f"{what} must be a finite number [s] fine enough to tell periods of {self.dt} s"
+            raise ConfigError(f"{msg} apart (count from the loop's start), got {t!r}")
         return tf
 
     def _reject(self, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray) -> None:
