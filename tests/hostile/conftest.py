@@ -11,13 +11,21 @@ from supertwist.robots import paper_urdf_path
 
 
 def snapshot(root: Path) -> dict[str, str]:
-    """Relative path -> sha256 of every file under ``root`` (directories as "<dir>")."""
+    """Relative path -> sha256 of every file under ``root``.
+
+    Directories show as "<dir>", FIFOs and other special files as "<special>" (never read).
+    """
     out: dict[str, str] = {}
     if not root.exists():
         return out
     for p in sorted(root.rglob("*")):
         rel = str(p.relative_to(root))
-        out[rel] = "<dir>" if p.is_dir() else hashlib.sha256(p.read_bytes()).hexdigest()
+        if p.is_dir():
+            out[rel] = "<dir>"
+        elif p.is_file():
+            out[rel] = hashlib.sha256(p.read_bytes()).hexdigest()
+        else:
+            out[rel] = "<special>"
     return out
 
 

@@ -21,6 +21,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .._jit import compose
+from ..errors import ConfigError
+from ..sim.result import available_memory
 
 if TYPE_CHECKING:
     from ..control.computed_torque import ComputedTorqueController
@@ -153,11 +155,30 @@ def reduced_loop(
 
     Returns:
         A :class:`ReducedLoopResult`.
+
+    Raises:
+        ConfigError: a time or rate that is not a finite number > 0, ``duration < dt``, or a
+            recording larger than 80 % of the available memory.
     """
+    times = {"dt": dt, "duration": duration, "record_dt": record_dt, "window": window,
+             "frequency": frequency}  # fmt: skip
+    for name, value in times.items():
+        if isinstance(value, bool) or not (isinstance(value, int | float) and value > 0
+                                           and math.isfinite(value)):  # fmt: skip
+            raise ConfigError(f"reduced loop: {name} must be a finite number > 0, got {value!r}")
+    if duration < dt:
+        raise ConfigError(f"reduced loop: duration {duration} s is shorter than dt {dt} s")
     S = np.ascontiguousarray(np.asarray(starts, dtype=float).reshape(-1, 2))
     m = S.shape[0]
     steps = int(round(duration / dt))
     every = max(1, int(round(record_dt / dt)))
+    need = 2 * 8 * (steps // every + 1) * m
+    if need > 0.8 * available_memory():
+        raise ConfigError(
+            f"reduced loop: recording {m} starts over {duration:g} s needs {need / 2**30:.3g} "
+            "GiB, more than 80 % of the available memory: shorten the duration or take fewer "
+            "starts"
+        )
     E, EV = S[:, 0].copy(), S[:, 1].copy()
     X = np.zeros((controller.X.shape[0], m))
     PS = _column(controller.PS, m, joint)

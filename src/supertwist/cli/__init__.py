@@ -61,7 +61,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(getattr(exc, "exit_code", EXIT_USAGE))
     except KeyboardInterrupt as exc:
         signum = int(getattr(exc, "signum", 2))
-        detail = f" {exc.detail}" if getattr(exc, "detail", None) else ""
+        detail = f" {getattr(exc, 'detail', '')}".rstrip()
         print(f"supertwist: interrupted ({'SIGTERM' if signum == 15 else 'SIGINT'}){detail}",
               file=sys.stderr)  # fmt: skip
         return 128 + signum
@@ -72,5 +72,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         print(f"supertwist: error: {exc}", file=sys.stderr)
         return EXIT_IO
-
-

@@ -5,6 +5,11 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from .args import positive_float
+
+#: most starts a phase portrait takes (--grid)
+MAX_STARTS = 10_000
+
 
 def register(sub: Any) -> None:
     """The law-analysis subcommands: phase portraits and the accuracy / TV front."""
@@ -14,8 +19,8 @@ def register(sub: Any) -> None:
     s.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                    help="override a scenario key (e.g. surface.p=7)")  # fmt: skip
     s.add_argument("--grid", default="11x11", help="starts: E x EV over [-0.5, 0.5] x [-2, 2]")
-    s.add_argument("--dt", type=float, default=1e-4, help="control period [s]")
-    s.add_argument("--duration", type=float, default=10.0, help="run length [s]")
+    s.add_argument("--dt", type=positive_float, default=1e-4, help="control period [s]")
+    s.add_argument("--duration", type=positive_float, default=10.0, help="run length [s]")
     s.add_argument("--out", help="figure path (default results/phase-<law>.png)")
     s.set_defaults(func=_cmd_phase)
     s = sub.add_parser("pareto", help="rms error vs control TV over each law's main knob")
@@ -41,16 +46,28 @@ def _cmd_check_gains(args: argparse.Namespace) -> int:
     from pathlib import Path
 
     from ..control.gains.check import check_gains
+    from ..errors import ConfigError
     from ..scenarios import load_scenario
+    from ..sim.result import atomic_write
 
+    out = Path(args.json) if args.json else None
+    if out is not None and (out.is_dir() or str(args.json).strip() == ""):
+        raise ConfigError(f"--json {args.json!r} is a directory or empty; give a file path")
     rep = check_gains(load_scenario(args.scenario, list(args.set)))
     print("\n".join(rep.lines()))
-    if args.json:
-        Path(args.json).write_text(json.dumps(rep.to_dict(), indent=1) + "\n")
+    if out is not None:
+        text = json.dumps(rep.to_dict(), indent=1) + "\n"
+        try:
+            out.parent.mkdir(parents=True, exist_ok=True)
+            atomic_write(out, lambda fh: fh.write(text.encode()))
+        except OSError as exc:
+            raise ConfigError(f"--json {out}: cannot write it ({exc.strerror or exc})") from None
     return 0 if rep.passed else 1
 
 
 def _cmd_phase(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
     from ..analysis.phase import plot_phase_portrait, summarize
     from ..analysis.reduced_loop import reduced_loop, start_grid
     from ..control.computed_torque import ComputedTorqueController
@@ -61,8 +78,12 @@ def _cmd_phase(args: argparse.Namespace) -> int:
         ne, nv = (int(x) for x in args.grid.lower().split("x"))
     except ValueError:
         raise ConfigError(f"--grid must look like 11x11, got {args.grid!r}") from None
-    if ne < 1 or nv < 1:
-        raise ConfigError(f"--grid needs at least 1x1 starts, got {args.grid!r}")
+    if ne < 1 or nv < 1 or ne * nv > MAX_STARTS:
+        raise ConfigError(
+            f"--grid needs at least 1x1 and at most {MAX_STARTS} starts, got {args.grid!r}"
+        )
+    if args.out and Path(args.out).is_dir():
+        raise ConfigError(f"--out {args.out} is a directory; give the figure's file path")
     sc = load_scenario(args.scenario, [*args.set, "duration=0.01"])
     ctrl = sc.make_controller(args.law)
     if not isinstance(ctrl, ComputedTorqueController):

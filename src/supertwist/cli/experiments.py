@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .args import positive_int
+from ..sweeps.execute import SCHEDULER_TIMEOUT
+from .args import positive_float, positive_int
 
 
 def register(sub: Any) -> None:
@@ -61,6 +62,9 @@ def _register_sweep(sub: Any) -> None:
         s.add_argument("--seed", type=int, default=0, help="sweep seed (default 0)")
         s.add_argument("--scheduler", metavar="ADDRESS", help="existing Dask scheduler "
                        "(tcp://host:port); default an embedded LocalCluster")  # fmt: skip
+        s.add_argument("--scheduler-timeout", type=positive_float, default=SCHEDULER_TIMEOUT,
+                       metavar="S", help="seconds to connect to --scheduler and for its first "
+                       f"worker (default {SCHEDULER_TIMEOUT:g})")  # fmt: skip
         s.add_argument("--workers", type=int, default=None, metavar="K",
                        help="LocalCluster processes (default one per core; 0 inline)")  # fmt: skip
         s.add_argument("--chunk", type=int, default=None, help="draws per Dask task")
@@ -88,6 +92,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         args.scenario, args.draws, args.vary, names, seed=args.seed, out=args.out,
         overrides=args.set, scheduler=args.scheduler, workers=args.workers, chunk=args.chunk,
         figures=not args.no_figures, progress=not getattr(args, "quiet", False),
+        scheduler_timeout=args.scheduler_timeout,
     )  # fmt: skip
     print((res.directory / "summary.md").read_text())
     print(f"computed {res.computed} runs in {res.wall_time_s:.1f} s; wrote "

@@ -7,7 +7,10 @@ import warnings
 from typing import Any
 
 from ..errors import SupertwistError
-from .args import positive_int
+from .args import bounded_int, non_negative_int
+
+#: most random states check-model takes
+MAX_SAMPLES = 100_000
 
 
 def _cmd_robots(args: argparse.Namespace) -> int:
@@ -70,6 +73,7 @@ def register(sub: Any) -> None:
         default=None,
         help="gravity [m/s^2] (default 9.81; 9.8 with --against paper)",
     )
-    s.add_argument("--samples", type=positive_int, default=200, help="number of random states")
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--samples", type=bounded_int(1, MAX_SAMPLES), default=200,
+                   help=f"number of random states (at most {MAX_SAMPLES})")  # fmt: skip
+    s.add_argument("--seed", type=non_negative_int, default=0, help="seed of the states (>= 0)")
     s.set_defaults(func=_cmd_check_model)

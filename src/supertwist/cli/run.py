@@ -57,6 +57,8 @@ def register(sub: Any) -> None:
 
     # view: browser 3D playback (supertwist.viz imports meshcat, so only when called)
     def _cmd_view(args: argparse.Namespace) -> int:
+        from pathlib import Path
+
         from ..errors import ConfigError
         from ..viz._cli import cmd_view
 
@@ -66,6 +68,8 @@ def register(sub: Any) -> None:
             val = getattr(args, flag)
             if not (val > 0 and val < float("inf")):
                 raise ConfigError(f"--{flag} must be a finite number > 0, got {val}")
+        if args.html is not None and (args.html.strip() == "" or Path(args.html).is_dir()):
+            raise ConfigError(f"--html {args.html!r} is a directory or empty; give a file path")
         return cmd_view(args)
 
     s = sub.add_parser("view", help="3D playback of a saved run in the browser (MeshCat)")

@@ -96,6 +96,10 @@ def primitive_visual_model(robot: Robot, radius: float | None = None) -> pin.Geo
     return geom
 
 
+#: most frames of an animation (an hour at 30 frames/s)
+MAX_FRAMES = 108_000
+
+
 def animation_samples(t: np.ndarray, speed: float, fps: float) -> np.ndarray:
     """Indices of the samples shown as animation frames.
 
@@ -109,12 +113,21 @@ def animation_samples(t: np.ndarray, speed: float, fps: float) -> np.ndarray:
 
     Returns:
         Sample indices, shape (K,), non-decreasing.
+
+    Raises:
+        ViewerError: a speed or rate that is not a finite number > 0, or more frames than
+            :data:`MAX_FRAMES`.
     """
     _check_rate(speed, fps)
     t = np.asarray(t, dtype=float)
     if t.ndim != 1 or t.size == 0:
         raise ViewerError(f"the result has no time samples (t has shape {t.shape})")
     duration = float(t[-1] - t[0])
+    if duration * fps / speed > MAX_FRAMES:
+        raise ViewerError(
+            f"{duration:g} s at {fps:g} frames/s and speed {speed:g} is more than {MAX_FRAMES} "
+            "animation frames: raise the speed or lower the frame rate"
+        )
     n_frames = int(math.floor(duration * fps / speed + 1e-9)) + 1
     times = t[0] + np.arange(n_frames) * (speed / fps)
     idx = np.clip(np.searchsorted(t, times), 0, t.size - 1)
