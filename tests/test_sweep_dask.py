@@ -1,5 +1,10 @@
 """Sweeps on real Dask clusters: a killed sweep resumes; a lost worker costs only its chunk.
 
+The killed sweep's directory is then damaged before the resume: one part rewritten with other
+values, one truncated, and ``sweep.json`` deleted. A rerun with another seed is refused (the
+parts carry the sweep's identity), the rerun with the same arguments recomputes the two damaged
+parts' runs only, and its table equals the clean inline run's.
+
 Both start real processes on 127.0.0.1 (free ports) and clean them up: ``supertwist sweep`` in
 its own process group (with its embedded LocalCluster), and for the cluster test a
 ``dask scheduler`` with two ``dask worker`` processes. Timeouts are generous: workers compile
@@ -88,20 +93,44 @@ def reference(tmp_path_factory):
     return _table(out)
 
 
+def _damage(out: Path) -> tuple[list[Path], int]:
+    """Rewrite the first part with other values, truncate the second; the rows left good."""
+    import pyarrow as pa
+
+    first, second = _parts(out)[:2]
+    t = pq.read_table(first)
+    col = t.column_names.index("rms_worst")
+    t = t.set_column(col, "rms_worst", pa.array([0.0] * t.num_rows))
+    pq.write_table(t.replace_schema_metadata(pq.read_table(first).schema.metadata), first)
+    second.write_bytes(second.read_bytes()[:-100])
+    good = sum(pq.read_table(f).num_rows for f in _parts(out)[2:])
+    return [first, second], good
+
+
 def test_killed_sweep_resumes_without_computing_a_draw_twice(tmp_path, reference):
     out = tmp_path / "sweep"
     p = _start(_sweep_cmd(out, "--workers", "1"), tmp_path / "first.log")
     try:
-        _wait(lambda: len(_parts(out)) >= 3, "three finished tasks", p)
+        _wait(lambda: len(_parts(out)) >= 4, "four finished tasks", p)
     finally:
         _stop(p)  # a crash: the CLI and its LocalCluster workers are killed at once
     before = len(_parts(out))
     assert not (out / "draws.parquet").exists() and before < 20, "killed too late"
-    rows_before = sum(pq.read_table(f).num_rows for f in _parts(out))
+    damaged, rows_good = _damage(out)
+    (out / "sweep.json").unlink()
+    snap = {f.name: f.read_bytes() for f in _parts(out)}
+    with pytest.raises(st.ConfigError, match="its --seed is 5, this sweep's 6"):
+        st.sweep("paper", 20, VARY, ["ntstc", "stc-linear"], seed=6, out=out,
+                 overrides=["duration=0.3"], workers=0, figures=False, progress=False)  # fmt: skip
+    assert {f.name: f.read_bytes() for f in _parts(out)} == snap  # nothing mixed, nothing moved
+    assert not (out / "sweep.json").exists()
     r = subprocess.run(_sweep_cmd(out, "--workers", "2"), env=_env(), capture_output=True,
                        text=True, timeout=TIMEOUT)  # fmt: skip
     assert r.returncode == 0, r.stderr[-2000:]
-    assert f"computed {40 - rows_before} runs" in r.stdout
+    assert f"computed {40 - rows_good} runs" in r.stdout
+    for f in damaged:
+        assert f"{f} rejected: its bytes do not match its checksum" in r.stderr
+        assert (out / "rejected" / f.name).is_file() and not f.exists()
     parts = [pq.read_table(f) for f in _parts(out)]
     pairs = [
         pair
@@ -128,7 +157,10 @@ def test_sweep_on_a_real_cluster_survives_a_lost_worker(tmp_path, reference):
                                  "--host", "127.0.0.1", "--no-dashboard"],
                                 tmp_path / f"worker{i}.log"))  # fmt: skip
         out = tmp_path / "sweep"
-        sweep = _start(_sweep_cmd(out, "--scheduler", addr), tmp_path / "sweep.log")
+        sweep = _start(
+            _sweep_cmd(out, "--scheduler", addr, "--scheduler-timeout", "120"),
+            tmp_path / "sweep.log",
+        )  # (the workers may still be starting)
         procs.append(sweep)
         _wait(lambda: len(_parts(out)) >= 1, "the first finished task", sweep)
         _stop(procs[1])  # one worker lost mid-run
