@@ -10,7 +10,12 @@ it imports only meshcat, tornado and zmq, not supertwist. Differences from
 * readiness is announced by writing a JSON file (``--ready-file``) atomically, after both sockets
   are bound; stdout/stderr go wherever the parent points them (a log file);
 * the process exits on SIGTERM and when its parent process (``--parent-pid``) is gone, so it
-  never outlives the program that started it.
+  never outlives the program that started it;
+* every request (the page, ``/static/``, the websocket, any path) is answered 403 unless its
+  ``Host`` names an address this server serves (127.0.0.1, localhost, ::1, the bound host; on
+  a wildcard bind also this machine's names and the address the request came in on) and its
+  ``Origin``, when sent, is this server's own page (:func:`refusal`). A DNS-rebinding page
+  (``Host: attacker.example``) gets nothing.
 
 Written against meshcat 0.3.2's ``ZMQWebSocketBridge`` (its handlers are reused as they are).
 """
@@ -22,10 +27,126 @@ import errno
 import json
 import os
 import signal
+import socket
 import sys
 import warnings
 from collections.abc import Sequence
 from typing import Any
+from urllib.parse import urlsplit
+
+#: the names of this machine's loopback addresses
+LOOPBACK = {"127.0.0.1", "localhost", "::1"}
+WILDCARDS = {"", "0.0.0.0", "::"}
+
+
+def _hostname(netloc: str) -> tuple[str | None, int | None]:
+    """(host lowercased without brackets or a trailing dot, port) of ``HOST[:PORT]``."""
+    try:
+        parts = urlsplit(f"//{netloc}")
+        host, port = parts.hostname, parts.port
+    except ValueError:  # (a port that is not a number, a bad IPv6 literal)
+        return None, None
+    return (host.rstrip(".") if host else None), port
+
+
+def served_names(bound: str) -> set[str]:
+    """The host names a request may use: the loopback names and the bound host.
+
+    On a wildcard bind (0.0.0.0, ::) also this machine's host name and fully qualified name.
+    """
+    names = set(LOOPBACK)
+    if bound in WILDCARDS:
+        names |= {socket.gethostname().lower(), socket.getfqdn().lower()}
+    else:
+        names.add(bound.strip("[]").lower())
+    return names
+
+
+def refusal(host: str | None, origin: str | None, names: set[str], port: int,
+            local: str | None = None) -> str | None:  # fmt: skip
+    """Why a request must be refused (None: it may pass).
+
+    Args:
+        host: its ``Host`` header (None when missing).
+        origin: its ``Origin`` header (None when the client sent none, as for a plain GET).
+        names: :func:`served_names`.
+        port: the web port this server listens on.
+        local: the address the request came in on (allowed as a host name too).
+    """
+    allowed = names | ({local.lower()} if local else set())
+    name, _ = _hostname(host or "")
+    if name is None or name not in allowed:
+        return f"Host {host!r} is not an address this viewer serves"
+    if origin is not None:
+        parts = urlsplit(origin)
+        oname, oport = _hostname(parts.netloc)
+        if parts.scheme != "http" or oname not in allowed or (oport or 80) != port:
+            return f"Origin {origin!r} is not this viewer's page"
+    return None
+
+
+def _host_guard_class() -> Any:
+    """Tornado's delegate that puts :func:`refusal` in front of an application."""
+    import tornado.httputil as httputil
+
+    class HostGuard(httputil.HTTPServerConnectionDelegate):  # type: ignore[misc]
+        """The application behind a check of each request's Host and Origin (403 if refused)."""
+
+        def __init__(self, app: Any, names: set[str], port: int) -> None:
+            self.app, self.names, self.port = app, names, port
+
+        def start_request(self, server_conn: Any, request_conn: Any) -> Any:
+            try:
+                local = str(request_conn.stream.socket.getsockname()[0])
+            except (AttributeError, OSError, IndexError):
+                local = None
+            inner = self.app.start_request(server_conn, request_conn)
+            return _Guarded(inner, request_conn, self.names, self.port, local)
+
+        def on_close(self, server_conn: Any) -> None:
+            self.app.on_close(server_conn)
+
+    class _Guarded(httputil.HTTPMessageDelegate):  # type: ignore[misc]
+        def __init__(self, inner: Any, conn: Any, names: set[str], port: int,
+                     local: str | None) -> None:  # fmt: skip
+            self.inner, self.conn, self.names, self.port, self.local = (
+                inner, conn, names, port, local)  # fmt: skip
+            self.passing = False
+
+        def headers_received(self, start_line: Any, headers: Any) -> Any:
+            why = refusal(headers.get("Host"), headers.get("Origin"), self.names, self.port,
+                          self.local)  # fmt: skip
+            if why is None:
+                self.passing = True
+                return self.inner.headers_received(start_line, headers)
+            print(f"refused {start_line.method} {start_line.path}: {why}", file=sys.stderr)
+            body = f"403 Forbidden: {why}\n".encode()
+            self.conn.write_headers(
+                httputil.ResponseStartLine("HTTP/1.1", 403, "Forbidden"),
+                httputil.HTTPHeaders(
+                    {
+                        "Content-Type": "text/plain; charset=utf-8",
+                        "Content-Length": str(len(body)),
+                        "Connection": "close",
+                    }
+                ),
+                body,
+            )
+            self.conn.finish()
+            return None
+
+        def data_received(self, chunk: bytes) -> Any:
+            return self.inner.data_received(chunk) if self.passing else None
+
+        def finish(self) -> None:
+            if self.passing:
+                self.inner.finish()
+
+        def on_connection_close(self) -> None:
+            if self.passing:
+                self.inner.on_connection_close()
+
+    return HostGuard
 
 
 def _bridge_class() -> Any:
@@ -36,6 +157,8 @@ def _bridge_class() -> Any:
     import zmq
     from meshcat.servers.tree import SceneTree
     from meshcat.servers.zmqserver import ZMQWebSocketBridge
+
+    HostGuard = _host_guard_class()
 
     class BoundBridge(ZMQWebSocketBridge):  # type: ignore[misc]
         """meshcat's bridge with the web server bound to one address."""
@@ -64,9 +187,10 @@ def _bridge_class() -> Any:
                     f"no free port in [{port}, {port + tries}) on {host} ({last}); "
                     "pass another --port"
                 )
-            self.http_server = tornado.httpserver.HTTPServer(self.app)
-            self.http_server.add_sockets(sockets)
             self.fileserver_port = int(sockets[0].getsockname()[1])
+            guard = HostGuard(self.app, served_names(host), self.fileserver_port)
+            self.http_server = tornado.httpserver.HTTPServer(guard)
+            self.http_server.add_sockets(sockets)
             url_host = f"[{host}]" if ":" in host else host
             self.web_url = f"http://{url_host}:{self.fileserver_port}/static/"
             self.tree = SceneTree()
