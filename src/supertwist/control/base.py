@@ -472,8 +472,8 @@ class Controller(ABC):
         except (TypeError, ValueError):
             tf = math.nan
         if not (math.isfinite(tf) and math.ulp(tf) <= 0.1 * self.dt):
-            msg = f"{what} must be a finite number [s] fine enough to tell periods of {self.dt} s"
-            raise ConfigError(f"{msg} apart (count from the loop's start), got {t!r}")
+            msg = f"{what} must be a number [s], finite and fine enough to tell periods of"
+            raise ConfigError(f"{msg} {self.dt} s apart (count from the loop's start), got {t!r}")
         return tf
 
     def _reject(self, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray) -> None:

@@ -34,6 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import ConfigError
+from ..sim.result import sha256_of
 from .draws import VarySpec, draw_seed
 from .task import result_columns
 
@@ -178,14 +179,6 @@ def schema(value_columns: Sequence[str], n: int) -> Any:
     return pa.schema(fields)
 
 
-def _sha256(path: Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
-
-
 def write_part(
     directory: Path, rows: list[dict[str, Any]], sch: Any, ident: dict[str, Any]
 ) -> Path:
@@ -203,7 +196,7 @@ def write_part(
     table = table.replace_schema_metadata({META_KEY: json.dumps(meta).encode()})
     tmp = directory / "parts" / f".part-{uuid.uuid4().hex}.tmp"
     pq.write_table(table, tmp)
-    path = tmp.with_name(f"part-{_sha256(tmp)}.parquet")
+    path = tmp.with_name(f"part-{sha256_of(tmp)}.parquet")
     os.replace(tmp, path)
     return path
 
@@ -236,7 +229,7 @@ def _read_part(path: Path, sch: Any, ident: dict[str, Any]) -> tuple[Any, str | 
     m = _PART_NAME.match(path.name)
     if m is None:
         return None, "no checksum in its name (written by an older supertwist?)"
-    if _sha256(path) != m.group(1):
+    if sha256_of(path) != m.group(1):
         return None, "its bytes do not match its checksum (corrupt, truncated or rewritten)"
     try:
         t = pq.read_table(path)
