@@ -7,7 +7,10 @@ import warnings
 from typing import Any
 
 from ..errors import SupertwistError
-from .args import add_robot_options, positive_int
+from .args import add_robot_options, bounded_int, non_negative_int
+
+#: most random states check-model takes
+MAX_SAMPLES = 100_000
 
 
 def _cmd_robots(args: argparse.Namespace) -> int:
@@ -78,7 +81,8 @@ def register(sub: Any) -> None:
         default=None,
         help="gravity [m/s^2] (default 9.81; 9.8 with --against paper)",
     )
-    s.add_argument("--samples", type=positive_int, default=200, help="number of random states")
-    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--samples", type=bounded_int(1, MAX_SAMPLES), default=200,
+                   help=f"number of random states (at most {MAX_SAMPLES})")  # fmt: skip
+    s.add_argument("--seed", type=non_negative_int, default=0, help="seed of the states (>= 0)")
     add_robot_options(s)
     s.set_defaults(func=_cmd_check_model)

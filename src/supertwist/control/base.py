@@ -13,13 +13,14 @@ import math
 import warnings
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from .._jit import use_compiled
 from ..dynamics import Dynamics
 from ..errors import ConfigError, FaultError, NumericalError
+from .protocol import ControllerProtocol, FastStepController
 from .reference import ReferenceBlend
 from .saturation import (
     D_HAT,
@@ -66,38 +67,7 @@ def fast_path_available() -> bool:
 
 
 _F8 = np.dtype(np.float64)
-
-
-@runtime_checkable
-class ControllerProtocol(Protocol):
-    """What :func:`~supertwist.simulate` needs of a controller.
-
-    Optional members that ``simulate`` uses when present: ``uses_oracle`` (bool) with
-    ``feed_oracle(q, v)``, ``sliding_variable`` (n,), and the :class:`FastStepController` methods.
-    """
-
-    dt: float
-
-    def reset(self, t0: float, y0: Any, v0: Any = None) -> None:
-        """Start at time t0 [s] from the measured positions y0 (n,) [rad]."""
-
-    def update(self, t: float, y: Any, qd: Any, vd: Any, ad: Any) -> np.ndarray:
-        """One control period: measurement and desired state in, joint torque (n,) [N m] out."""
-
-    @property
-    def estimates(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(q_hat, v_hat, d_hat) after the last update."""
-
-
-@runtime_checkable
-class FastStepController(ControllerProtocol, Protocol):
-    """The fast-step protocol: one period without input checks, and live views of the signals."""
-
-    def advance(self, steps: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray):
-        """One period on well-formed inputs, ``steps`` periods after the last; returns tau."""
-
-    def signals(self) -> np.ndarray:
-        """Rows q_hat, v_hat, d_hat, s, tau (5, n), updated in place at every period."""
+_NOT_A_TIME = (str, bytes, bytearray, bool, np.bool_)  # (refused even where float() converts)
 
 
 class Controller(ABC):
@@ -105,8 +75,9 @@ class Controller(ABC):
 
     Use: ``reset(t0, y0)`` once, then ``update(t, y, qd, vd, ad)`` at ``t = t0 + k dt``. The first
     update may be at ``t0`` itself. A call that skips periods (a missed sample) advances the
-    internal states over the whole gap, holding the last torque; a call that does not move time
-    forward raises. One instance per control loop: instances are not thread-safe.
+    internal states over the whole gap, holding the last torque (up to ``max_gap`` and
+    :attr:`max_catch_up`; beyond, the gap policy); a call that does not move time forward
+    raises. One instance per control loop: instances are not thread-safe.
 
     Oracle controllers (``uses_oracle = True``, e.g. ``ctc-pd-oracle``) are not position-only:
     they need the plant's true velocity, given with :meth:`feed_oracle` before each update
@@ -138,6 +109,8 @@ class Controller(ABC):
     #: None, with no state changed, when an input is not finite; set by subclasses in
     #: :meth:`_bind_kernels`. None: :meth:`_step` serves every period
     _kn_period1: Callable[[np.ndarray, np.ndarray, np.ndarray, np.ndarray], Any] | None = None
+    #: most periods one update catches up on (each an observer step); beyond, the gap policy
+    max_catch_up: int = 100
 
     def __init__(
         self,
@@ -214,12 +187,13 @@ class Controller(ABC):
         Parameters (gains, limits) are read here: change them before calling it.
 
         Args:
-            t0: start time [s].
+            t0: start time [s] (a finite number: not NaN, inf, a string or a bool).
             y0: measured joint positions [rad].
             v0: initial velocity guess for the observer (default 0).
         """
+        t0 = self._check_time(t0, "reset time t0")
         y0 = self._check_vec(y0, "y0")
-        self._t0 = float(t0)
+        self._t0 = t0
         self._started = False
         self._k_last = 0
         self._set_limits()
@@ -252,9 +226,10 @@ class Controller(ABC):
             The joint torque (n,) [N m] to hold until the next period (saturated).
 
         Raises:
-            ConfigError: non-finite or wrongly shaped input, time not moving forward, update
-                before reset, or (oracle controllers) no true velocity fed. A rejected sample
-                changes nothing (as if it had been skipped).
+            ConfigError: non-finite or wrongly shaped input or time (a string...), time not
+                moving forward, update before reset, or (oracle controllers) no true velocity
+                fed. A rejected sample changes nothing (as if it had been skipped).
+            FaultError: a gap beyond the limits of :meth:`_gap` with ``gap_policy = "raise"``.
             NumericalError: the control law produced a non-finite torque.
         """
         arr, f8 = np.ndarray, _F8  # (float64 arrays pass as they are, without a call)
@@ -269,16 +244,16 @@ class Controller(ABC):
         sh = self._shape
         if y.shape != sh or qd.shape != sh or vd.shape != sh or ad.shape != sh:
             self._reject(y, qd, vd, ad)
-        try:  # the common case inline: the next period after an accepted one
-            t = float(t)  # (arithmetic on a NumPy scalar costs ten times more)
-            k = round((t - self._t0) / self.dt)
+        try:  # the common case inline (a NumPy float's arithmetic costs ten times a float's)
+            tf: Any = t if type(t) is float else None if isinstance(t, _NOT_A_TIME) else float(t)
+            k = round((tf - self._t0) / self.dt)
             steps = k - self._k_last if self._started else 0
         except (TypeError, ValueError, OverflowError):
             steps = 0
         if steps != 1:
             k, steps = self._clock(t)
-            if steps > max(1, round(self.max_gap / self.dt)) and self._started:
-                steps = self._gap(t, steps, y)
+            if steps > 1:
+                steps = self._gap(k, steps, y)
         if self.blend.on:
             qd, vd, ad = self.blend.apply(k, y, qd, vd, ad)
         p1 = self._kn_period1
@@ -381,19 +356,25 @@ class Controller(ABC):
         """Reset the controller's own integrators (after the observer); none by default."""
         return None
 
-    def _gap(self, t: float, steps: int, y: np.ndarray) -> int:
-        """A gap of ``steps`` periods beyond :attr:`max_gap`: apply :attr:`gap_policy`.
+    def _gap(self, k: int, steps: int, y: np.ndarray) -> int:
+        """Periods to integrate for an update at period ``k``, ``steps`` after the last (or reset).
 
+        ``steps`` within :attr:`max_gap` and :attr:`max_catch_up`; beyond, :attr:`gap_policy`:
         ``"reset"`` restarts the observer at the measurement y (velocity and disturbance
-        estimates 0; the law's integrators are kept) and returns 0 periods to integrate, so
-        the update costs the same as any other; ``"raise"`` raises a FaultError.
+        estimates 0; the law's integrators are kept) and returns 0, so the update costs the
+        same as any other (whatever the time given); ``"raise"`` raises a FaultError.
         """
+        if steps <= max(1, min(self.max_catch_up, self.max_gap / self.dt + 0.5)):
+            return steps
         if self.gap_policy == "raise" or not np.isfinite(y).all():
+            since = f"the last update at t = {self._t_last():.6g}" if self._started else (
+                f"reset(t0 = {self._t0:.6g}) (epoch seconds after reset(0.0)? reset at the "
+                "first measurement's time)")  # fmt: skip
             raise FaultError(
-                f"{self.name}: {steps} periods ({steps * self.dt:.6g} s) since the last update "
-                f"at t = {self._t_last():.6g}, more than max_gap = {self.max_gap} s; call "
-                "reset(t, y) or set gap_policy = 'reset'",
-                time=t,
+                f"{self.name}: {steps} periods ({steps * self.dt:.6g} s) since {since}, more "
+                f"than max_gap = {self.max_gap} s or max_catch_up = {self.max_catch_up} "
+                "periods; call reset(t, y) or set gap_policy = 'reset'",
+                time=self._t0 + k * self.dt,
                 health=None,
             )
         if self.observer is not None:
@@ -448,12 +429,7 @@ class Controller(ABC):
         """(period index k of t, periods since the last update); raises on a bad time."""
         if not self._ready:
             raise ConfigError("call reset(t0, y0) before the first update")
-        try:
-            t = float(t)
-        except (TypeError, ValueError):
-            raise ConfigError(f"time t must be a number [s], got {t!r}") from None
-        if not math.isfinite(t):
-            raise ConfigError(f"time t must be finite, got {t}")
+        t = self._check_time(t, "time t")
         k = round((t - self._t0) / self.dt)
         if not self._started:
             if k < 0:
@@ -466,6 +442,17 @@ class Controller(ABC):
                 f"t = {self._t_last():.6g}, period {self.dt} s); call update once per period"
             )
         return k, steps
+
+    def _check_time(self, t: Any, what: str) -> float:
+        """``t`` as a float: a finite number (not a string or bool) that resolves a period."""
+        try:
+            tf = math.nan if isinstance(t, _NOT_A_TIME) else float(t)
+        except (TypeError, ValueError):
+            tf = math.nan
+        if not (math.isfinite(tf) and math.ulp(tf) <= 0.1 * self.dt):
+            msg = f"{what} must be a number [s], finite and fine enough to tell periods of"
+            raise ConfigError(f"{msg} {self.dt} s apart (count from the loop's start), got {t!r}")
+        return tf
 
     def _reject(self, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray) -> None:
         """Raise the ConfigError naming the first malformed input."""
