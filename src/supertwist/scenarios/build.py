@@ -24,6 +24,7 @@ from ..control.registry import make_controller
 from ..errors import ConfigError, MissingMeshWarning
 from ..robot import Robot, load_robot
 from ..sim.disturbances import DisturbanceFn, disturbance_from_config
+from ..sim.plants import resolve_plant_table, with_armature
 from ..sim.result import available_memory
 from ..sim.sensor import Sensor
 from ..sim.trajectories import Trajectory, trajectory_from_config
@@ -276,6 +277,7 @@ def _nominal_robot(
 def _plant(robot: Robot, cfg: dict[str, Any]) -> tuple[Robot, dict[str, Any]]:
     """The true plant: ``robot`` perturbed as the ``[plant]`` table says; and that table."""
     plant_cfg = check_table(cfg.get("plant", {}), PLANT_KEYS, "plant")
+    plant_cfg = resolve_plant_table(plant_cfg, robot, str(cfg["robot"]["source"]))
     payload = plant_cfg.get("payload")
     if isinstance(payload, list):
         payload = (float(payload[0]), payload[1])
@@ -286,7 +288,7 @@ def _plant(robot: Robot, cfg: dict[str, Any]) -> tuple[Robot, dict[str, Any]]:
         relative=plant_cfg.get("relative"),
         seed=plant_cfg.get("seed"),
     )
-    return plant, plant_cfg
+    return with_armature(plant, plant_cfg), plant_cfg
 
 
 def _initial_state(

@@ -16,6 +16,7 @@ from typing import Any
 
 from ..errors import ConfigError
 from ..robots import read_regular_file
+from ..sim.plants import PLANT_ENGINE_KEYS
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -46,7 +47,7 @@ TOP_KEYS = {
 #: largest scenario file read [bytes]
 MAX_SCENARIO_BYTES = 4 * 2**20
 ROBOT_KEYS = {"source", "gravity", "lock_joints", "tip"}
-PLANT_KEYS = {"mass_scale", "inertia_scale", "payload", "relative", "seed"}
+PLANT_KEYS = {"mass_scale", "inertia_scale", "payload", "relative", "seed", *PLANT_ENGINE_KEYS}
 INITIAL_KEYS = {"q0", "v0", "q0_offset"}
 
 

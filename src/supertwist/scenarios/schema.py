@@ -156,6 +156,12 @@ ROBOT = {
 PLANT = {
     "mass_scale": SCALE, "inertia_scale": SCALE, "payload": PAYLOAD,
     "relative": num(0, 1), "seed": SEED,
+    # the plant engine (supertwist.sim.plants)
+    "engine": literal("pinocchio", "mujoco"), "armature": NONNEG_PER_JOINT,
+    "damping": NONNEG_PER_JOINT, "friction": NONNEG_PER_JOINT, "stops": BOOL,
+    "actuator_bandwidth": POS, "actuator_delay": integer(0), "timestep": POS,
+    "integrator": literal("RK4", "implicitfast", "implicit", "Euler"), "collisions": BOOL,
+    "mjcf": ANY_STR, "mjcf_joints": list_of(ANY_STR), "mjcf_lock": list_of(ANY_STR),
 }  # fmt: skip
 INITIAL = {
     "q0": literal("reference", "trajectory") | list_of(NUM),

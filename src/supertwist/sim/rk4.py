@@ -23,7 +23,18 @@ import numpy as np
 from .._jit import kernel
 from ..errors import NumericalError
 
-__all__ = ["NW", "Q", "TAU", "TAUS", "V", "rk4_final", "rk4_stage", "rk4_stages", "rk4_step"]
+__all__ = [
+    "NW",
+    "Q",
+    "TAU",
+    "TAUS",
+    "V",
+    "rk4_final",
+    "rk4_final_stops",
+    "rk4_stage",
+    "rk4_stages",
+    "rk4_step",
+]
 
 # rows of the work matrix: state, stage points, accelerations, torque, disturbance samples
 Q, V, Q2, V2, Q3, V3, Q4, V4, A1, A2, A3, TAU, TAUS, D1, D2, D4 = range(16)
@@ -31,6 +42,9 @@ NW = 16
 
 STAGE_SIG = "(float64[:, ::1], float64[:], int64, float64)"
 FINAL_SIG = "(float64[:, ::1], float64[:], float64, float64, float64)"
+FINAL_STOPS_SIG = (
+    "(float64[:, ::1], float64[:], float64, float64, float64, float64[::1], float64[::1])"
+)
 
 
 @kernel
@@ -70,6 +84,38 @@ def rk4_final(W: np.ndarray, a4: np.ndarray, c: float, q_max: float, v_max: floa
         W[Q, j] = qn
         W[V, j] = vn
     return True
+
+
+@kernel
+def rk4_final_stops(
+    W: np.ndarray,
+    a4: np.ndarray,
+    c: float,
+    q_max: float,
+    v_max: float,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> int:
+    """:func:`rk4_final`, and whether the new state is beyond a joint stop ``[lo, hi]``.
+
+    Returns 0 (the state ran away, left untouched), 1 (updated, every joint within its stops)
+    or 2 (updated, some joint beyond a stop).
+    """
+    n = W.shape[1]
+    for j in range(n):
+        qn = W[Q, j] + c * (W[V, j] + 2.0 * W[V2, j] + 2.0 * W[V3, j] + W[V4, j])
+        vn = W[V, j] + c * (W[A1, j] + 2.0 * W[A2, j] + 2.0 * W[A3, j] + a4[j])
+        if not (math.isfinite(qn) and math.isfinite(vn) and abs(qn) < q_max and abs(vn) < v_max):
+            return 0
+    code = 1
+    for j in range(n):
+        qn = W[Q, j] + c * (W[V, j] + 2.0 * W[V2, j] + 2.0 * W[V3, j] + W[V4, j])
+        vn = W[V, j] + c * (W[A1, j] + 2.0 * W[A2, j] + 2.0 * W[A3, j] + a4[j])
+        W[Q, j] = qn
+        W[V, j] = vn
+        if qn < lo[j] or qn > hi[j]:
+            code = 2
+    return code
 
 
 def rk4_stages(

@@ -20,7 +20,8 @@ import numpy as np
 from .._jit import kernel
 from ..errors import ConfigError, FeasibilityWarning, NumericalError, SimulationError
 from .feasibility import torque_shortfalls
-from .plant import Q_MAX, V_MAX, Plant
+from .plant import Q_MAX, V_MAX
+from .plants import make_plant
 from .result import SimResult
 from .rk4 import D1, TAU, TAUS, Q, V
 
@@ -191,8 +192,7 @@ class _Loop:
         self.scratch = (self.n_steps // K + 1) if K > 1 else -1
         self.R = np.zeros((len(SIGNALS), self.n_steps // K + 1 + (K > 1), n))
         self.t_arr = dt * np.arange(self.rows)
-        self.plant = Plant(sc.plant, sc.disturbance)
-        self.plant.set_state(np.asarray(sc.q0, dtype=float), np.asarray(sc.v0, dtype=float))
+        self.plant = make_plant(sc)  # (the engine of [plant], at (q0, v0))
         self.k = self.done = 0
         self.every = max(1, int(round(1.0 / (float(live.rate_hz) * dt)))) if live else 0
         self.offs = 0.5 * self.h * np.arange(2 * self.sub + 1)
@@ -312,6 +312,7 @@ class _Loop:
             "wall_time_s": wall,
             "steps": max(rows - 1, 0),
             "record_every": self.K,
+            **self.plant.meta(),  # (plant_engine, the stops reached: limit)
         }
         if failure:
             meta["failure"] = failure
