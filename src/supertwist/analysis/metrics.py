@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -56,6 +56,10 @@ class Metrics:
         observer_convergence_time: first time after which ``|v_hat - v| <= convergence_tolerance``
             [rad/s] and ``|q_hat - q| <= convergence_tolerance`` [rad] for good [s].
         window: [start, end] of the window of the error metrics [s].
+        limit: the joint stops the plant reached, in the order of first contact: per stop its
+            ``joint``, ``side`` (lower/upper), ``time`` of the first contact [s], ``position``
+            (the limit) [rad] and ``max_overshoot`` [rad] (empty: no stop reached).
+        plant_engine: the plant engine of the run (``pinocchio`` or ``mujoco``).
     """
 
     rms_error: list[float]
@@ -71,6 +75,8 @@ class Metrics:
     convergence_tolerance: float
     observer_convergence_time: list[float | None]
     window: list[float]
+    limit: list[dict[str, Any]] = field(default_factory=list)
+    plant_engine: str = "pinocchio"
 
     def to_dict(self) -> dict[str, Any]:
         """Plain dict (JSON-ready)."""
@@ -125,4 +131,6 @@ def compute_metrics(result: SimResult, tolerance: float = DEFAULT_TOLERANCE) -> 
         convergence_tolerance=float(tolerance),
         observer_convergence_time=settling_time(t, obs_err, tolerance),
         window=[float(t[half][0]), float(t[-1])],
+        limit=[dict(e) for e in result.meta.get("limit", [])],
+        plant_engine=str(result.meta.get("plant_engine", "pinocchio")),
     )

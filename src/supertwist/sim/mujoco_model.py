@@ -182,9 +182,11 @@ def _place_locked_links(spec: Any, robot: Robot, locked: Sequence[str]) -> None:
             continue
         body = j.parent
         parent = body.parent
-        if not (model.existFrame(body.name) and model.existFrame(parent.name)):
+        link = pin.FrameType.BODY
+        if not (model.existFrame(body.name, link) and model.existFrame(parent.name, link)):
             continue  # (the world, or a link the model does not know: left at the joint's zero)
-        rel = data.oMf[model.getFrameId(parent.name)].actInv(data.oMf[model.getFrameId(body.name)])
+        here, there = model.getFrameId(parent.name, link), model.getFrameId(body.name, link)
+        rel = data.oMf[here].actInv(data.oMf[there])
         body.pos = rel.translation
         body.quat = pin.Quaternion(rel.rotation).coeffs()[[3, 0, 1, 2]]
 
