@@ -115,6 +115,31 @@ def _extensions(after: dict[str, Any]) -> list[str]:
     return L
 
 
+def _plant_engines(after: dict[str, Any]) -> list[str]:
+    rows = after.get("plant_engines", [])
+    if not rows:
+        return []
+    L = [
+        "",
+        "## (f) plant engines",
+        "",
+        "One control period of the true plant alone (`hold` + its step: the scenario's own",
+        "period, `plant_substeps = 1`), replaying the torques of a recorded closed-loop run:",
+        "the Pinocchio RK4 plant against the MuJoCo plant built from the same URDF (RK4, the",
+        "default; implicitfast for reference, a first-order integrator: docs/sim2sim.md),",
+        "interleaved blocks, the median per engine (`benchmarks/plant_engines.py`).",
+        "",
+        "| scenario | control period [s] | engine | plant per period [us] | / Pinocchio RK4 |",
+        "|---|---|---|---|---|",
+    ]
+    for r in rows:
+        L.append(
+            f"| {r['scenario']} ({r['dof']} DOF) | {r['control_period']:g} | {r['engine']} | "
+            f"{r['period_us']:.1f} | {r['ratio']:.2f} |"
+        )
+    return L
+
+
 def report(m: dict[str, Any], runs: dict[str, dict[str, Any]], wall: float, before: str) -> str:
     """The whole page."""
     L = [
@@ -137,7 +162,7 @@ def report(m: dict[str, Any], runs: dict[str, dict[str, Any]], wall: float, befo
     ]
     L += _latency(runs) + _throughput(runs) + _scaling(runs)
     if "after" in runs:
-        L += _extensions(runs["after"])
+        L += _extensions(runs["after"]) + _plant_engines(runs["after"])
     L += [
         "",
         "## What changed between the rows",

@@ -6,7 +6,9 @@
     benchmarks/reference_loop.py, same run, with the max difference of the trajectories;
 (c) the step cost against the number of joints (2, 6, 7 and generated 12- and 24-joint chains);
 (d) the ``update`` cost of the worked example's new surface, observer and controller
-    (examples/extending/) next to the built-in NTSTC's, interleaved.
+    (examples/extending/) next to the built-in NTSTC's, interleaved;
+(f) the plant engines: one control period of the MuJoCo plant against the Pinocchio RK4
+    plant's, on the paper arm and the panda (benchmarks/plant_engines.py), interleaved.
 
 Every ratio is measured within one process. ``make bench`` measures this tree ("after") and,
 in a second process of the same run, the code before the redesign ("before": commit
@@ -39,6 +41,7 @@ import supertwist as st
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
+from plant_engines import plant_engines  # noqa: E402
 from reference_loop import reference_loop  # noqa: E402
 from report import report  # noqa: E402
 
@@ -241,8 +244,9 @@ def measure(quick: bool, with_extensions: bool) -> dict[str, Any]:
         out[f"latency_{name}"] = {**latency(sc, blocks, per_block), "dof": sc.robot.dof}
     out["throughput"] = throughput(0.5 if quick else 2.0, 3)
     out["scaling"] = scaling(3 if quick else 5, 1000 if quick else 3000)
-    if with_extensions:
+    if with_extensions:  # (this tree only: the older trees have neither)
         out["extensions"] = extensions(3 if quick else 7, 1000 if quick else 5000)
+        out["plant_engines"] = plant_engines(3 if quick else 7, 500 if quick else 2000)
     return out
 
 

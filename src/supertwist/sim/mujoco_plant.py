@@ -15,6 +15,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+import math
+
+from .._jit import kernel
 from ..errors import ConfigError
 from .joint_model import Actuator, LimitLog
 from .mujoco_model import MujocoModel, import_mujoco
@@ -25,6 +28,51 @@ if TYPE_CHECKING:
     from ..robot import Robot
 
 __all__ = ["MujocoPlant"]
+
+_INPUT_SIG = "(float64[::1], float64[:, ::1], float64[::1], boolean)"
+_ACCEPT_SIG = (
+    "(float64[:, ::1], float64[::1], float64[::1], float64, float64, float64[::1], float64[::1])"
+)
+
+
+@kernel
+def applied_force(f: np.ndarray, W: np.ndarray, limits: np.ndarray, time_only: bool) -> None:
+    """``f = clip(W[TAU], +-limits)``, plus the time-only disturbance's mean over the step."""
+    for j in range(f.shape[0]):
+        u = min(max(W[TAU, j], -limits[j]), limits[j])
+        if time_only:
+            u += (W[D1, j] + 4.0 * W[D1 + 1, j] + W[D4, j]) / 6.0
+        f[j] = u
+    return
+
+
+@kernel
+def accept_state(
+    W: np.ndarray,
+    q: np.ndarray,
+    v: np.ndarray,
+    q_max: float,
+    v_max: float,
+    lo: np.ndarray,
+    hi: np.ndarray,
+) -> int:
+    """Copy (q, v) into ``W`` unless not finite or beyond the runaway bounds (then 0).
+
+    Returns 1 (copied, every joint within its stops) or 2 (copied, some joint beyond one).
+    """
+    n = q.shape[0]
+    for j in range(n):
+        if not (math.isfinite(q[j]) and math.isfinite(v[j])):
+            return 0
+        if abs(q[j]) >= q_max or abs(v[j]) >= v_max:
+            return 0
+    code = 1
+    for j in range(n):
+        W[Q, j] = q[j]
+        W[V, j] = v[j]
+        if q[j] < lo[j] or q[j] > hi[j]:
+            code = 2
+    return code
 
 
 class MujocoPlant:
@@ -71,8 +119,17 @@ class MujocoPlant:
             and np.array_equal(built.dof, np.arange(n))
             and np.array_equal(built.qpos, np.arange(n))
         )
-        self._bad = int(mj.mjtWarning.mjWARN_BADQACC)
+        warn = mj.mjtWarning
+        #: MuJoCo's counters of the states it found unstable (and reset), live views
+        self._bad = [
+            self.data.warning[int(w)]
+            for w in (warn.mjWARN_BADQPOS, warn.mjWARN_BADQVEL, warn.mjWARN_BADQACC)
+        ]
+        self._shapes = self.actuator.shapes_torque
         self._inner: tuple[float, int] = (np.nan, 1)
+        self._f = np.zeros(n)
+        self._input = applied_force.entry(_INPUT_SIG)
+        self._accept = accept_state.entry(_ACCEPT_SIG)
 
     @property
     def q(self) -> np.ndarray:
@@ -134,13 +191,14 @@ class MujocoPlant:
 
     def step(self, t: float, h: float) -> bool:
         """One plant step from t over h [s]; False if the state ran away (left at the last good)."""
-        W, d, mj, m = self.W, self.data, self._mj, self.model
-        self.actuator.apply(W, h)
-        if self.time_only:
-            f = W[TAU] + (W[D1] + 4.0 * W[D1 + 1] + W[D4]) / 6.0
-        else:
-            f = W[TAU] + np.asarray(self.disturbance(t, W[Q].copy(), W[V].copy()), dtype=float)
-        bad0 = d.warning[self._bad].number
+        W, d, mj, m, f, act = self.W, self.data, self._mj, self.model, self._f, self.actuator
+        if self._shapes:
+            act.apply(W, h)
+        self._input(f, W, act.limits, self.time_only)
+        if not self.time_only:
+            f += np.asarray(self.disturbance(t, W[Q].copy(), W[V].copy()), dtype=float)
+        b0, b1, b2 = self._bad
+        bad0 = b0.number + b1.number + b2.number
         if self._in_order:
             d.qfrc_applied[:] = f
         else:
@@ -151,18 +209,12 @@ class MujocoPlant:
             q, v = d.qpos, d.qvel
         else:
             q, v = d.qpos[self.built.qpos], d.qvel[self.built.dof]
-        ok = (
-            d.warning[self._bad].number == bad0
-            and np.isfinite(q).all()
-            and np.isfinite(v).all()
-            and np.abs(q).max() < Q_MAX
-            and np.abs(v).max() < V_MAX
-        )
-        if not ok:
+        code = 0 if b0.number + b1.number + b2.number != bad0 else 1  # (MuJoCo reset the state)
+        if code:
+            code = self._accept(W, q, v, Q_MAX, V_MAX, self.lo, self.hi)
+        if code == 0:
             self._load_state()
             return False
-        W[Q] = q
-        W[V] = v
-        if self.stops:
+        if code == 2:
             self.limits.update(t + h, W[Q])
         return True

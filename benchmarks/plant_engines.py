@@ -1,0 +1,117 @@
+"""The plant engines' cost, and each built-in scenario on both engines (docs/sim2sim.md).
+
+``make bench`` (run_benchmarks.py, section (f)) calls :func:`plant_engines`: the cost of one
+control period of the plant alone (``hold`` + the period's steps), the Pinocchio RK4 plant
+against the MuJoCo plant (RK4, and implicitfast for reference), replaying the torques of a
+recorded closed-loop run, in interleaved blocks, the median per engine. Ratios only: the
+host is shared.
+
+    .venv/bin/python benchmarks/plant_engines.py            (the section's numbers, printed)
+    .venv/bin/python benchmarks/plant_engines.py --scenarios  (the docs/sim2sim.md table)
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+import warnings
+from typing import Any
+
+import numpy as np
+
+import supertwist as st
+from supertwist.scenarios import builtin_scenarios
+from supertwist.sim.plants import make_plant
+
+#: engine label -> ``--set`` overrides
+ENGINES = {
+    "pinocchio (RK4)": ["plant.engine=pinocchio"],
+    "mujoco (RK4)": ["plant.engine=mujoco"],
+    "mujoco (implicitfast)": ["plant.engine=mujoco", 'plant.integrator="implicitfast"'],
+}
+
+
+def _load(name: str, over: list[str]) -> Any:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return st.load_scenario(name, over)
+
+
+def _replay(plant: Any, sc: Any, tau: np.ndarray, dist: np.ndarray, k0: int, count: int) -> float:
+    """Mean time [s] of one control period of ``plant`` over ``count`` recorded periods."""
+    plant.set_state(np.asarray(sc.q0, dtype=float), np.asarray(sc.v0, dtype=float))
+    dt, sub = float(sc.control_period), int(sc.plant_substeps)
+    h = dt / sub
+    rows = [(tau[k], np.repeat(dist[k][None, :], 3, axis=0), k * dt) for k in range(k0, k0 + count)]
+    step = plant.stepper()
+    t0 = time.perf_counter()
+    for u, d, t in rows:
+        plant.hold(u, d)
+        for j in range(sub):
+            if not step(t + j * h, h):
+                raise RuntimeError(f"{type(plant).__name__} ran away at t = {t:g} s")
+    return (time.perf_counter() - t0) / count
+
+
+def plant_engines(blocks: int, per_block: int) -> list[dict[str, Any]]:
+    """Per scenario and engine: the plant's cost per control period [us], and / Pinocchio's."""
+    rows = []
+    for name in ("paper", "panda"):
+        base = _load(name, [])
+        rec = st.simulate(_load(name, [f"duration={(per_block + 1) * base.control_period}"]))
+        plants = {k: make_plant(_load(name, v)) for k, v in ENGINES.items()}
+        times: dict[str, list[float]] = {k: [] for k in ENGINES}
+        for p in plants.values():  # warm-up (kernel compilation)
+            _replay(p, base, rec.tau, rec.tau_dist, 0, 10)
+        for _ in range(blocks):
+            for k, p in plants.items():
+                times[k].append(_replay(p, base, rec.tau, rec.tau_dist, 0, per_block))
+        ref = float(np.median(times["pinocchio (RK4)"]))
+        for k, t in times.items():
+            us = float(np.median(t))
+            rows.append({"scenario": name, "dof": base.robot.dof, "engine": k,
+                         "period_us": us * 1e6, "ratio": us / ref,
+                         "control_period": base.control_period})  # fmt: skip
+    return rows
+
+
+def scenario_table(names: list[str]) -> list[dict[str, Any]]:
+    """Each scenario on both engines: worst-joint rms, TV, wall time per control period."""
+    rows = []
+    for name in names:
+        for engine in ("pinocchio", "mujoco"):
+            sc = _load(name, [f"plant.engine={engine}"])
+            status = "ok"
+            try:
+                r = st.simulate(sc)
+            except st.SimulationError as exc:
+                r, status = exc.result, "diverged"  # type: ignore[attr-defined]
+            m = st.compute_metrics(r)
+            rows.append({"scenario": name, "engine": engine, "status": status,
+                         "rms_worst": max(m.rms_error), "tv_worst": max(m.control_tv),
+                         "step_us": 1e6 * m.wall_time_s / max(m.steps, 1),
+                         "limit": m.limit, "health": sc.controller.health.status})  # fmt: skip
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--scenarios", nargs="*", help="the scenario table (default: every built-in)")
+    args = ap.parse_args()
+    if args.scenarios is None:
+        for r in plant_engines(5, 2000):
+            print(f"| {r['scenario']} | {r['engine']} | {r['period_us']:.1f} | {r['ratio']:.2f} |")
+        return
+    names = args.scenarios or builtin_scenarios()
+    print("| scenario | engine | worst-joint rms [rad] | worst-joint TV [N m] | step [us] | "
+          "stops reached | health |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|")
+    for r in scenario_table(names):
+        stops = ", ".join(f"{e['joint']} at {e['time']:.2f} s" for e in r["limit"]) or "-"
+        rms = f"{r['rms_worst']:.2e}" + ("" if r["status"] == "ok" else f" ({r['status']})")
+        print(f"| {r['scenario']} | {r['engine']} | {rms} | {r['tv_worst']:.3g} | "
+              f"{r['step_us']:.1f} | {stops} | {r['health']} |", flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
