@@ -8,6 +8,7 @@ host is shared.
 
     .venv/bin/python benchmarks/plant_engines.py            (the section's numbers, printed)
     .venv/bin/python benchmarks/plant_engines.py --scenarios  (the docs/sim2sim.md table)
+    .venv/bin/python benchmarks/plant_engines.py --actuator   (docs/robot_stack.md's table)
 """
 
 from __future__ import annotations
@@ -94,10 +95,46 @@ def scenario_table(names: list[str]) -> list[dict[str, Any]]:
     return rows
 
 
+#: the actuator models measured on panda-enc16 (label -> overrides)
+ACTUATORS = {
+    "none": [],
+    **{f"lag {f} Hz": [f"plant.actuator_bandwidth={f}"] for f in (1000, 300, 100, 30)},
+    **{f"delay {d} period{'s' if d > 1 else ''}": [f"plant.actuator_delay={d}"] for d in (1, 2)},
+}
+
+
+def actuator_table(scenario: str, engines: list[str], seeds: int) -> list[dict[str, Any]]:
+    """Worst-joint rms of ``scenario`` per actuator model and engine, over sensor seeds."""
+    rows = []
+    for engine in engines:
+        for label, over in ACTUATORS.items():
+            rms, status = [], set()
+            for seed in range(seeds):
+                sc = _load(scenario, [f"plant.engine={engine}", f"sensor.seed={seed}", *over])
+                try:
+                    r = st.simulate(sc)
+                    status.add(sc.controller.health.status)
+                except st.SimulationError as exc:
+                    r = exc.result  # type: ignore[attr-defined]
+                    status.add("diverged")
+                rms.append(max(st.compute_metrics(r).rms_error))
+            rows.append({"engine": engine, "actuator": label, "rms": rms, "status": status})
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scenarios", nargs="*", help="the scenario table (default: every built-in)")
+    ap.add_argument("--actuator", action="store_true", help="the actuator table (panda-enc16)")
     args = ap.parse_args()
+    if args.actuator:
+        print("| engine | actuator | worst-joint rms, median [rad] | range over 4 seeds | health |")
+        print("|---|---|---|---|---|")
+        for r in actuator_table("panda-enc16", ["pinocchio", "mujoco"], 4):
+            x = np.array(r["rms"])
+            print(f"| {r['engine']} | {r['actuator']} | {np.median(x):.2e} | "
+                  f"{x.min():.2e}-{x.max():.2e} | {', '.join(sorted(r['status']))} |", flush=True)
+        return
     if args.scenarios is None:
         for r in plant_engines(5, 2000):
             print(f"| {r['scenario']} | {r['engine']} | {r['period_us']:.1f} | {r['ratio']:.2f} |")

@@ -201,3 +201,26 @@ def test_a_plant_with_rotor_inertia_pickles():
     assert np.array_equal(p2.joints.b, p.joints.b)
     assert np.array_equal(p2.robot.model.armature, np.full(2, 0.2))
     assert isinstance(p2.robot.model, pin.Model)
+
+
+def test_builtin_trajectories_stay_within_the_stops_unless_the_scenario_turns_them_off():
+    from supertwist.scenarios import builtin_scenarios
+    from supertwist.scenarios.config import load_config
+    from supertwist.sim.trajectories import trajectory_from_config
+
+    from .conftest import cached_robot
+
+    off = []
+    for name in builtin_scenarios():
+        cfg, _ = load_config(name)
+        robot = cached_robot(cfg["robot"]["source"])
+        lo, hi = robot.position_limits.T
+        traj = trajectory_from_config(cfg["trajectory"], robot.dof)
+        qd = traj.sample(np.linspace(0.0, float(cfg.get("duration", 10.0)), 2001))[0]
+        inside = bool(((qd >= lo) & (qd <= hi)).all())
+        if not cfg.get("plant", {}).get("stops", True):
+            off.append(name)
+            assert not inside, f"{name}: its trajectory is inside the stops: turn them on"
+        else:
+            assert inside, f"{name}: the trajectory leaves the joint limits"
+    assert off == ["so100-enc16", "z1-enc16"]
