@@ -9,6 +9,7 @@ host is shared.
     .venv/bin/python benchmarks/plant_engines.py            (the section's numbers, printed)
     .venv/bin/python benchmarks/plant_engines.py --scenarios  (the docs/sim2sim.md table)
     .venv/bin/python benchmarks/plant_engines.py --actuator   (docs/robot_stack.md's table)
+    .venv/bin/python benchmarks/plant_engines.py --cross-check  (docs/sim2sim.md's replay)
 """
 
 from __future__ import annotations
@@ -95,19 +96,26 @@ def scenario_table(names: list[str]) -> list[dict[str, Any]]:
     return rows
 
 
-#: the actuator models measured on panda-enc16 (label -> overrides)
+#: the actuator models measured on panda-enc16 (label -> overrides), on both engines
 ACTUATORS = {
     "none": [],
     **{f"lag {f} Hz": [f"plant.actuator_bandwidth={f}"] for f in (1000, 300, 100, 30)},
     **{f"delay {d} period{'s' if d > 1 else ''}": [f"plant.actuator_delay={d}"] for d in (1, 2)},
 }
+#: and further, on the Pinocchio plant: where the loop stops tracking
+LONGER = {
+    **{f"lag {f} Hz": [f"plant.actuator_bandwidth={f}"] for f in (10, 3)},
+    **{f"delay {d} periods": [f"plant.actuator_delay={d}"] for d in (3, 5, 8, 12, 20)},
+}
 
 
-def actuator_table(scenario: str, engines: list[str], seeds: int) -> list[dict[str, Any]]:
+def actuator_table(
+    scenario: str, engines: list[str], seeds: int, cases: dict[str, list[str]]
+) -> list[dict[str, Any]]:
     """Worst-joint rms of ``scenario`` per actuator model and engine, over sensor seeds."""
     rows = []
     for engine in engines:
-        for label, over in ACTUATORS.items():
+        for label, over in cases.items():
             rms, status = [], set()
             for seed in range(seeds):
                 sc = _load(scenario, [f"plant.engine={engine}", f"sensor.seed={seed}", *over])
@@ -122,18 +130,71 @@ def actuator_table(scenario: str, engines: list[str], seeds: int) -> list[dict[s
     return rows
 
 
+#: the cross-check's conditions (tests/test_mujoco_plant.py): 1 s at 1e-4 s, no disturbance
+REPLAY = ["duration=1", "control_period=1e-4", "plant_substeps=1", "disturbances=[]"]
+
+
+def replay_positions(name: str, over: list[str], tau: np.ndarray) -> np.ndarray:
+    """The positions of ``tau`` replayed open loop through the plant of ``name`` + ``over``."""
+    plant = make_plant(_load(name, [*REPLAY, *over]))
+    q = np.zeros_like(tau)
+    step, no_dist = plant.stepper(), np.zeros((3, tau.shape[1]))
+    for k in range(tau.shape[0]):
+        q[k] = plant.q
+        plant.hold(tau[k], no_dist)
+        if not step(k * 1e-4, 1e-4):
+            raise RuntimeError(f"{name}: the replay ran away at t = {k * 1e-4:g} s")
+    return q
+
+
+def cross_check(names: list[str]) -> list[dict[str, Any]]:
+    """max |q_pinocchio - q_mujoco| of the recorded torques, per integrator and MuJoCo step."""
+    rows = []
+    for name in names:
+        tau = st.simulate(_load(name, REPLAY)).tau
+        for joints in ([], ["plant.armature=0.1", "plant.damping=1.0"]):
+            ref = replay_positions(name, joints, tau)
+            for integ in ("RK4", "implicitfast", "Euler"):
+                for ts in (1e-4, 1e-5):
+                    mj = [
+                        "plant.engine=mujoco",
+                        f'plant.integrator="{integ}"',
+                        f"plant.timestep={ts}",
+                    ]
+                    q = replay_positions(name, [*joints, *mj], tau)
+                    rows.append({"scenario": name, "joints": " ".join(joints) or "-",
+                                 "integrator": integ, "timestep": ts,
+                                 "max_diff": float(np.abs(q - ref).max())})  # fmt: skip
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--scenarios", nargs="*", help="the scenario table (default: every built-in)")
     ap.add_argument("--actuator", action="store_true", help="the actuator table (panda-enc16)")
+    ap.add_argument("--cross-check", nargs="*", help="the replay table (default: paper ur5 panda)")
     args = ap.parse_args()
+    if args.cross_check is not None:
+        print("| scenario | plant joints | MuJoCo integrator | timestep [s] | max diff [rad] |")
+        print("|---|---|---|---|---|")
+        for r in cross_check(args.cross_check or ["paper", "ur5", "panda"]):
+            print(
+                f"| {r['scenario']} | {r['joints']} | {r['integrator']} | {r['timestep']:g} | "
+                f"{r['max_diff']:.1e} |",
+                flush=True,
+            )
+        return
     if args.actuator:
         print("| engine | actuator | worst-joint rms, median [rad] | range over 4 seeds | health |")
         print("|---|---|---|---|---|")
-        for r in actuator_table("panda-enc16", ["pinocchio", "mujoco"], 4):
+        both = actuator_table("panda-enc16", ["pinocchio", "mujoco"], 4, ACTUATORS)
+        for r in both + actuator_table("panda-enc16", ["pinocchio"], 4, LONGER):
             x = np.array(r["rms"])
-            print(f"| {r['engine']} | {r['actuator']} | {np.median(x):.2e} | "
-                  f"{x.min():.2e}-{x.max():.2e} | {', '.join(sorted(r['status']))} |", flush=True)
+            print(
+                f"| {r['engine']} | {r['actuator']} | {np.median(x):.2e} | "
+                f"{x.min():.2e}-{x.max():.2e} | {', '.join(sorted(r['status']))} |",
+                flush=True,
+            )
         return
     if args.scenarios is None:
         for r in plant_engines(5, 2000):

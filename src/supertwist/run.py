@@ -271,6 +271,12 @@ def print_summary(out: RunOutput, stream: Any = None) -> None:
     )
     print(f"control total variation        {fmt(m.control_tv)} N m", file=stream)
     print(f"max torque                     {fmt(m.max_torque)} N m", file=stream)
+    for e in m.limit:
+        print(
+            f"joint stop     {e['joint']} ({e['side']} limit {e['position']:g} rad) reached at "
+            f"t = {e['time']:.4g} s, at most {e['max_overshoot']:.2g} rad past it",
+            file=stream,
+        )
     print(
         f"wrote      {out.directory}/result.npz, metrics.json, scenario.toml"
         + (f", figures/ ({len(out.figures)} PNG)" if out.figures else ""),
