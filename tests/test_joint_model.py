@@ -90,13 +90,17 @@ def test_without_stops_the_same_run_goes_through_the_limit():
 def test_stop_constants_are_the_documented_ones():
     robot = st.load_robot(PAPER_URDF, gravity=9.8)
     j = JointModel(robot)
-    inertia = np.diag(robot.mass_matrix(robot.reference_posture))
+    plant = st.Plant(robot, _zero, joints=j)
+    q = np.array([0.3, 2.0])
+    plant.set_state(q, np.zeros(2))
+    inertia = plant.effective_inertia()
+    assert np.allclose(inertia, 1 / np.diag(np.linalg.inv(robot.mass_matrix(q))))
     for h, tc in ((1e-4, STOP_TIME_CONSTANT), (5e-3, 1e-2)):
         assert stop_time_constant(h) == tc
-        k, d = j.stop_constants(h)
+        k, d = j.stop_constants(h, inertia)
         assert np.allclose(k, inertia / tc**2) and np.allclose(d, 2 * inertia / tc)
     # only beyond the limit, and only pushing back
-    j.stop_constants(1e-4)
+    j.stop_constants(1e-4, inertia)
     lo, hi = robot.position_limits[:, 0], robot.position_limits[:, 1]
     tau = np.zeros(2)
     assert np.array_equal(j.torque(tau, np.zeros(2), np.ones(2)), np.zeros(2))

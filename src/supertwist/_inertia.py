@@ -16,7 +16,7 @@ import pinocchio as pin
 
 from .errors import ConfigError
 
-__all__ = ["Scale", "perturbed_model"]
+__all__ = ["Scale", "payload_mass_offset", "perturbed_model"]
 
 #: a factor for every link, one per joint, or {joint_name: factor}; None means 1
 Scale = float | Sequence[float] | Mapping[str, float] | None
@@ -67,16 +67,28 @@ def _randomize(model: pin.Model, relative: float, seed: int | None) -> None:
         model.inertias[j] = pin.Inertia(mass, lever, 0.5 * (inertia + inertia.T))
 
 
-def _add_payload(
-    model: pin.Model, tool_frame: str, payload: float | tuple[float, Sequence[float]]
-) -> None:
-    """Attach a point mass at ``tool_frame`` (plus an optional offset) to ``model`` in place."""
+def payload_mass_offset(
+    payload: float | tuple[float, Sequence[float]],
+) -> tuple[float, np.ndarray]:
+    """``(mass [kg], offset [m] (3,))`` of a payload given as ``m`` or ``(m, offset)``.
+
+    Raises:
+        ConfigError: not a mass >= 0, or an offset that is not 3 numbers.
+    """
     if isinstance(payload, tuple | list):
         mass, offset = float(payload[0]), np.asarray(payload[1], dtype=float)
     else:
         mass, offset = float(payload), np.zeros(3)
     if not np.isfinite(mass) or mass < 0 or offset.shape != (3,):
         raise ConfigError(f"payload must be a mass >= 0 [kg] or (mass, (x, y, z)), got {payload}")
+    return mass, offset
+
+
+def _add_payload(
+    model: pin.Model, tool_frame: str, payload: float | tuple[float, Sequence[float]]
+) -> None:
+    """Attach a point mass at ``tool_frame`` (plus an optional offset) to ``model`` in place."""
+    mass, offset = payload_mass_offset(payload)
     frame = model.frames[model.getFrameId(tool_frame)]
     where = frame.placement.act(offset)
     model.inertias[frame.parentJoint] += pin.Inertia(mass, where, np.zeros((3, 3)))

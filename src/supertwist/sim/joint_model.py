@@ -7,9 +7,10 @@ Both plant engines (:class:`~supertwist.sim.plant.Plant` on Pinocchio and
   (smoothed, ``c tanh(v / v_s)`` with ``v_s`` = :data:`COULOMB_SMOOTHING`) and the position stops
   at the URDF limits. A stop is a one-sided spring-damper that acts only beyond the limit:
   with ``r = q - q_lim`` the penetration, ``tau_stop = -(k r + d v)``, kept pushing back
-  (never pulling), ``k = I omega^2``, ``d = 2 zeta I omega``, ``omega = 1 / T``, where ``I`` is
-  the joint's diagonal entry of the plant's mass matrix at the reference posture (armature
-  included), ``T = max(STOP_TIME_CONSTANT, 2 h)`` at plant step ``h`` and ``zeta`` =
+  (never pulling), ``k = I omega^2``, ``d = 2 zeta I omega``, ``omega = 1 / T``, where
+  ``I = 1 / (M^-1)_jj`` is the joint's effective inertia at the state where the step starts
+  (the plant's mass matrix, armature included: what the joint alone moves against, as MuJoCo's
+  constraints take it), ``T = max(STOP_TIME_CONSTANT, 2 h)`` at plant step ``h`` and ``zeta`` =
   :data:`STOP_DAMPING_RATIO`. This is the Pinocchio plant's stop; MuJoCo's limited joints use
   the same time constant and damping ratio in their ``solref``.
 * :class:`Actuator`: the commanded torque delayed by whole control periods, then through a
@@ -147,21 +148,21 @@ class JointModel:
         self.hi = np.ascontiguousarray(lim[:, 1] if stops else np.full(n, np.inf))
         self.forces = bool(self.b.any() or self.c.any())
         self.stops = bool(np.isfinite(self.lo).any() or np.isfinite(self.hi).any())
-        #: diagonal of the plant's mass matrix at the reference posture [kg m^2]
-        self.inertia = np.diag(robot.mass_matrix(robot.reference_posture)).copy()
-        self._h = math.nan
         self.k = np.zeros(n)
         self.d = np.zeros(n)
         self._kernel = joint_torques.entry(JOINT_TORQUES_SIG)
         self.buf = np.zeros(n)
 
-    def stop_constants(self, h: float) -> tuple[np.ndarray, np.ndarray]:
-        """``(k [N m/rad], d [N m s/rad])`` of the stops at plant step ``h`` [s]."""
-        if h != self._h:
-            w = 1.0 / stop_time_constant(h)
-            self.k[:] = self.inertia * w * w
-            self.d[:] = 2.0 * STOP_DAMPING_RATIO * self.inertia * w
-            self._h = h
+    def stop_constants(self, h: float, inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(k [N m/rad], d [N m s/rad])`` of the stops at plant step ``h`` [s].
+
+        Args:
+            h: plant step [s].
+            inertia: each joint's effective inertia ``1 / (M^-1)_jj`` [kg m^2] (n,).
+        """
+        w = 1.0 / stop_time_constant(h)
+        self.k[:] = inertia * w * w
+        self.d[:] = 2.0 * STOP_DAMPING_RATIO * inertia * w
         return self.k, self.d
 
     def torque(self, tau: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:

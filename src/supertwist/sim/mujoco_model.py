@@ -28,7 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from .. import _urdf
-from .._inertia import perturbed_model
+from .._inertia import payload_mass_offset, perturbed_model
 from ..errors import ConfigError
 from .joint_model import STOP_DAMPING_RATIO, per_joint, stop_time_constant
 
@@ -325,12 +325,7 @@ def _add_payload(
     mj: Any, built: MujocoModel, robot: Robot, bodies: list[int], payload: Any
 ) -> None:
     """A point mass at the robot's tool point (plus offset), fixed to the tool's link body."""
-    if isinstance(payload, list | tuple):
-        mass, offset = float(payload[0]), np.asarray(payload[1], dtype=float)
-    else:
-        mass, offset = float(payload), np.zeros(3)
-    if not np.isfinite(mass) or mass < 0 or offset.shape != (3,):
-        raise ConfigError(f"payload must be a mass >= 0 [kg] or (mass, (x, y, z)), got {payload}")
+    mass, offset = payload_mass_offset(payload)
     model, data = robot.model, robot.model.createData()
     fid = model.getFrameId(robot.tool_frame)
     joint = model.frames[fid].parentJoint

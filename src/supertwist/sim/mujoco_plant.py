@@ -11,18 +11,17 @@ over its step, so a disturbance that depends on time only enters as its mean ove
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-
-import math
 
 from .._jit import kernel
 from ..errors import ConfigError
 from .joint_model import Actuator, LimitLog
 from .mujoco_model import MujocoModel, import_mujoco
-from .plant import Q_MAX, V_MAX
-from .rk4 import D1, D4, NW, TAU, TAUS, Q, V
+from .plant import Q_MAX, V_MAX, hold_torque
+from .rk4 import D1, D4, NW, TAU, Q, V
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -155,11 +154,7 @@ class MujocoPlant:
 
     def hold(self, tau: np.ndarray, d: np.ndarray | None = None) -> None:
         """Hold ``tau`` over the next step; ``d`` (3, n): time-only disturbance at t, t+h/2, t+h."""
-        W = self.W
-        W[TAU] = tau
-        if d is not None:
-            W[D1 : D4 + 1] = d
-            W[TAUS] = W[TAU] + W[D1]
+        hold_torque(self.W, tau, d)
 
     def stepper(self) -> Any:
         """:meth:`step` as one callable ``(t, h) -> bool``."""

@@ -40,11 +40,23 @@ from .rk4 import (
 if TYPE_CHECKING:
     from ..robot import Robot
 
-__all__ = ["Q_MAX", "V_MAX", "Plant"]
+__all__ = ["Q_MAX", "V_MAX", "Plant", "hold_torque"]
 
 #: the state counts as runaway beyond these magnitudes [rad], [rad/s]
 Q_MAX = 1e4
 V_MAX = 1e5
+
+
+def hold_torque(W: np.ndarray, tau: np.ndarray, d: np.ndarray | None = None) -> None:
+    """Write the torque (and the time-only disturbance's samples ``d`` (3, n)) into ``W``.
+
+    Without ``d`` the disturbance rows and the first stage's input are left as they are: for a
+    time-only disturbance, pass its samples at every step.
+    """
+    W[TAU] = tau
+    if d is not None:
+        W[D1 : D4 + 1] = d
+        W[TAUS] = W[TAU] + W[D1]
 
 
 class Plant:
@@ -163,11 +175,7 @@ class Plant:
 
     def hold(self, tau: np.ndarray, d: np.ndarray | None = None) -> None:
         """Hold ``tau`` over the next step; ``d`` (3, n): time-only disturbance at t, t+h/2, t+h."""
-        W = self.W
-        W[TAU] = tau
-        if d is not None:
-            W[D1 : D4 + 1] = d
-            W[TAUS] = W[TAU] + W[D1]
+        hold_torque(self.W, tau, d)
 
     def step(self, t: float, h: float) -> bool:
         """One RK4 step from t over h [s] with the held torque; False if the state ran away.
@@ -186,8 +194,8 @@ class Plant:
         W, dyn, joints = self.W, self.dynamics, self.joints
         dist = None if self.time_only else self.disturbance
         own = joints.forces or (joints.stops and self.in_contact)
-        if own:
-            joints.stop_constants(h)
+        if joints.stops and self.in_contact:
+            joints.stop_constants(h, self.effective_inertia())
 
         def acc(ti: float, q: np.ndarray, v: np.ndarray) -> np.ndarray:
             if dist is not None:
@@ -201,6 +209,12 @@ class Plant:
                 t + h, q
             )
         return ok
+
+    def effective_inertia(self) -> np.ndarray:
+        """Each joint's effective inertia ``1 / (M^-1)_jj`` at the current state [kg m^2]."""
+        dyn = self.dynamics
+        Minv = pin.computeMinverse(dyn.model, dyn.data, dyn.configuration(self.W[Q]))
+        return 1.0 / np.diag(Minv)  # type: ignore[no-any-return]
 
     def __getstate__(self) -> dict[str, Any]:
         return {
