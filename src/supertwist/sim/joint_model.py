@@ -150,7 +150,7 @@ class JointModel:
         self.stops = bool(np.isfinite(self.lo).any() or np.isfinite(self.hi).any())
         self.k = np.zeros(n)
         self.d = np.zeros(n)
-        self._kernel = joint_torques.entry(JOINT_TORQUES_SIG)
+        self._kernel: Any = None  # (compiled on first use: most runs never need it)
         self.buf = np.zeros(n)
 
     def stop_constants(self, h: float, inertia: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -167,6 +167,8 @@ class JointModel:
 
     def torque(self, tau: np.ndarray, q: np.ndarray, v: np.ndarray) -> np.ndarray:
         """``tau`` plus the joints' own torques at (q, v) (a buffer of this object)."""
+        if self._kernel is None:
+            self._kernel = joint_torques.entry(JOINT_TORQUES_SIG)
         return self._kernel(  # type: ignore[no-any-return]
             self.buf, tau, q, v, self.b, self.c, COULOMB_SMOOTHING, self.lo, self.hi, self.k, self.d
         )
@@ -178,7 +180,7 @@ class JointModel:
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
-        self._kernel = joint_torques.entry(JOINT_TORQUES_SIG)
+        self._kernel = None
 
 
 class Actuator:

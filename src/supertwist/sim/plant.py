@@ -105,9 +105,8 @@ class Plant:
         W = self.W
         self._rows = (W[Q], W[V], W[Q2], W[V2], W[Q3], W[V3], W[Q4], W[V4], W[TAUS])
         self._stage = rk4_stage.entry(STAGE_SIG)
-        self._final = rk4_final.entry(FINAL_SIG)
-        self._final_stops = rk4_final_stops.entry(FINAL_STOPS_SIG)
-        self._outside = outside_limits.entry("(float64[:], float64[::1], float64[::1])")
+        self._final: Any = None  # (the kernels a path needs are compiled when it is taken)
+        self._outside: Any = None
         #: some joint is beyond its stop (the stop's torque must be integrated)
         self.in_contact = False
         dyn = self.dynamics
@@ -121,7 +120,7 @@ class Plant:
         m, d = dyn.model, dyn.data
         q, v, q2, v2, q3, v3, q4, v4, taus = self._rows
         if not self.joints.stops:
-            final = self._final
+            final = rk4_final.entry(FINAL_SIG)
 
             def step(t: float, h: float) -> bool:
                 hh = 0.5 * h
@@ -131,7 +130,8 @@ class Plant:
                 return final(W, aba(m, d, q4, v4, taus), h / 6.0, Q_MAX, V_MAX)  # type: ignore[no-any-return]
 
             return step
-        final_stops, lo, hi, general = self._final_stops, self.joints.lo, self.joints.hi, None
+        final_stops = rk4_final_stops.entry(FINAL_STOPS_SIG)
+        lo, hi, general = self.joints.lo, self.joints.hi, None
 
         def step_stops(t: float, h: float) -> bool:
             if self.in_contact:
@@ -202,6 +202,9 @@ class Plant:
                 W[TAUS] = W[TAU] + dist(ti, q.copy(), v.copy())
             return dyn.aba(q, v, joints.torque(W[TAUS], q, v) if own else W[TAUS])
 
+        if self._final is None:
+            self._final = rk4_final.entry(FINAL_SIG)
+            self._outside = outside_limits.entry("(float64[:], float64[::1], float64[::1])")
         ok = rk4_stages(W, acc, t, h, self._stage, self._final, Q_MAX, V_MAX)
         if ok and joints.stops:
             q = W[Q]
