@@ -41,7 +41,6 @@ import supertwist as st
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
-from plant_engines import plant_engines  # noqa: E402
 from reference_loop import reference_loop  # noqa: E402
 from report import report  # noqa: E402
 
@@ -245,6 +244,8 @@ def measure(quick: bool, with_extensions: bool) -> dict[str, Any]:
     out["throughput"] = throughput(0.5 if quick else 2.0, 3)
     out["scaling"] = scaling(3 if quick else 5, 1000 if quick else 3000)
     if with_extensions:  # (this tree only: the older trees have neither)
+        from plant_engines import plant_engines
+
         out["extensions"] = extensions(3 if quick else 7, 1000 if quick else 5000)
         out["plant_engines"] = plant_engines(3 if quick else 7, 500 if quick else 2000)
     return out
