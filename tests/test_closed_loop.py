@@ -1,4 +1,4 @@
-"""The paper's closed loop, end to end: metrics within the issue's bounds, files, failures."""
+"""The paper's closed loop, end to end: metrics within their documented bounds, files, failures."""
 
 from __future__ import annotations
 

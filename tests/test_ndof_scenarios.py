@@ -1,4 +1,4 @@
-"""The built-in n-DOF scenarios meet issue 6's bar over their full duration."""
+"""The built-in n-DOF scenarios meet their documented bounds over their full duration."""
 
 from __future__ import annotations
 

@@ -26,6 +26,7 @@ from ..observers import OBSERVERS
 from ..robot import Robot, load_robot
 from ..robots import robot_entry
 from ..sim.disturbances import DisturbanceFn, disturbance_from_config
+from ..sim.plants import resolve_plant_table, with_armature
 from ..sim.result import available_memory
 from ..sim.sensor import Sensor
 from ..sim.spec import SimSpec
@@ -221,6 +222,7 @@ def build_scenario(
         controller=controller,
         robot_spec=resolved["robot"],
         record_every=record_every,
+        plant_config=plant_cfg,
     )
 
 
@@ -272,6 +274,7 @@ def _nominal_robot(
 def _plant(robot: Robot, cfg: dict[str, Any]) -> tuple[Robot, dict[str, Any]]:
     """The true plant: ``robot`` perturbed as the ``[plant]`` table says; and that table."""
     plant_cfg = dict(cfg.get("plant", {}))
+    plant_cfg = resolve_plant_table(plant_cfg, robot, str(cfg["robot"]["source"]))
     payload = plant_cfg.get("payload")
     if isinstance(payload, list):
         payload = (float(payload[0]), payload[1])
@@ -282,7 +285,7 @@ def _plant(robot: Robot, cfg: dict[str, Any]) -> tuple[Robot, dict[str, Any]]:
         relative=plant_cfg.get("relative"),
         seed=plant_cfg.get("seed"),
     )
-    return plant, plant_cfg
+    return with_armature(plant, plant_cfg), plant_cfg
 
 
 def _initial_state(

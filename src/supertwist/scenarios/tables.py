@@ -9,6 +9,7 @@ The component tables (``[observer]``, ``[surface]``, ``[controller]``, ``[trajec
 from __future__ import annotations
 
 from ..params import (
+    BOOL,
     STR,
     TABLE,
     Param,
@@ -90,7 +91,30 @@ PLANT = Spec(
     Param("relative", num(0, 1), "random relative perturbation of every link's mass and "
           "inertia, uniform in +-relative", "", None),
     Param("seed", integer(0), "seed of the random perturbation", "", None),
-    doc="The true plant: the nominal robot perturbed.",
+    Param("engine", literal("pinocchio", "mujoco"), "the plant engine (docs/sim2sim.md)", "",
+          "pinocchio"),
+    Param("armature", num(0), "rotor inertia of each joint in the plant", "kg m^2", None,
+          per_joint=True),
+    Param("damping", num(0), "viscous joint damping in the plant", "N m s/rad", None,
+          per_joint=True),
+    Param("friction", num(0), "Coulomb joint friction in the plant", "N m", None,
+          per_joint=True),
+    Param("stops", BOOL, "the position limits act as stops", "", True),
+    Param("actuator_bandwidth", num(0, open_lo=True), "first-order torque lag (not set: none)",
+          "Hz", None),
+    Param("actuator_delay", integer(0), "delay of the torque, whole control periods", "", 0),
+    Param("timestep", num(0, open_lo=True), "MuJoCo's step (not set: the plant substep)", "s",
+          None),
+    Param("integrator", literal("RK4", "implicitfast", "implicit", "Euler"),
+          "MuJoCo's integrator", "", "RK4"),
+    Param("collisions", BOOL, "MuJoCo contacts (the collision geometry)", "", False),
+    Param("mjcf", STR, "the MuJoCo plant from this MJCF file instead of the URDF", "", None),
+    Param("mjcf_joints", list_of(STR), "the MJCF's joint of each robot joint (not set: the same "
+          "names)", "", None),
+    Param("mjcf_lock", list_of(STR), "the MJCF's joints to remove (fixed at their zero)", "",
+          None),
+    doc="The true plant: the nominal robot perturbed, in one of two engines (docs/sim2sim.md). "
+    "The MuJoCo keys (timestep to mjcf_lock) need engine = 'mujoco'.",
 )  # fmt: skip
 
 #: ``[initial]``: the initial state

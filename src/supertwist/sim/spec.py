@@ -37,6 +37,9 @@ class SimSpec:
         controller: the controller (with its observer) that :func:`~supertwist.simulate` runs.
         robot_spec: how to rebuild :attr:`robot` (recorded in the result's meta.json).
         record_every: :func:`~supertwist.simulate` records one period in this many.
+        plant_config: the plant engine and its joint model (the ``[plant]`` keys of
+            :mod:`supertwist.sim.plants`: ``engine``, ``damping``, ``stops``, ...; empty: the
+            Pinocchio RK4 plant with stops).
     """
 
     name: str
@@ -53,3 +56,4 @@ class SimSpec:
     controller: Any = None
     robot_spec: dict[str, Any] = field(default_factory=dict)
     record_every: int = 1
+    plant_config: dict[str, Any] = field(default_factory=dict)
