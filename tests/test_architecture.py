@@ -26,7 +26,7 @@ LAYERS = {
     "errors": 0, "registry": 0, "_jit": 0, "_math": 0, "plugins": 0,
     "_urdf": 1, "_arm_model": 1, "_inertia": 1, "robots": 1, "robot": 1, "paper_arm": 1,
     "uncertainty": 1, "dynamics": 1,
-    "observers": 2,
+    "observers": 2, "estimation": 2,
     "control": 3,
     "sim": 4,
     "analysis": 5, "scenarios": 5, "compare": 5, "run": 5, "sweeps": 5,
