@@ -54,7 +54,8 @@ class BackwardDifference(VelocityEstimator):
     def __init__(self, dt: float, n: int, cutoff: float | None = None) -> None:
         super().__init__(dt, n)
         self.cutoff = None if cutoff is None else _positive(cutoff, "cutoff", "Hz")
-        self.alpha = 1.0 if cutoff is None else 1.0 - math.exp(-2 * math.pi * self.cutoff * dt)
+        fc = self.cutoff
+        self.alpha = 1.0 if fc is None else 1.0 - math.exp(-2 * math.pi * fc * self.dt)
         self.y_prev = np.zeros(self.n)
         self.v_prev = np.zeros(self.n)
         self.raw = np.zeros(self.n)
