@@ -29,7 +29,7 @@ LAYERS = {
     "observers": 2, "estimation": 2,
     "control": 3,
     "sim": 4,
-    "analysis": 5, "scenarios": 5, "compare": 5, "run": 5, "sweeps": 5,
+    "analysis": 5, "scenarios": 5, "compare": 5, "run": 5, "sweeps": 5, "latency": 5,
     "viz": 6,
     "cli": 7, "__init__": 8,
 }  # fmt: skip

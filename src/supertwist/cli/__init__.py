@@ -8,7 +8,7 @@ from collections.abc import Sequence
 
 from ..errors import SupertwistError
 from ..plugins import load_plugins
-from . import analysis, experiments, model, run
+from . import analysis, experiments, model, realtime, run
 
 __all__ = ["main"]
 
@@ -34,6 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.register(sub)
     experiments.register(sub)
     analysis.register(sub)
+    realtime.register(sub)
     return p
 
 
