@@ -175,8 +175,9 @@ def _schedule(cpu: int | None, fifo: int | None) -> Any:
                 raise ConfigError(f"--cpu {cpu}: this process may run on CPUs {sorted(saved[0])}")
             os.sched_setaffinity(0, {cpu})
         if fifo is not None:
-            lo, hi = os.sched_get_priority_min(os.SCHED_FIFO), os.sched_get_priority_max(
-                os.SCHED_FIFO
+            lo, hi = (
+                os.sched_get_priority_min(os.SCHED_FIFO),
+                os.sched_get_priority_max(os.SCHED_FIFO),
             )
             if not lo <= fifo <= hi:
                 raise ConfigError(f"--fifo must be in {lo}..{hi}, got {fifo}")
@@ -344,7 +345,8 @@ def format_report(r: LatencyReport) -> str:
     ]
     for label, x in (("update", r.update_us), ("wake-up lateness", r.late_us)):
         p = r.percentiles(x)
-        out.append(f"{label:<22}" + "".join(f"{p[k]:>9.1f}" for k in ("p50", "p99", "p99.9", "max")))
+        cells = "".join(f"{p[k]:>9.1f}" for k in ("p50", "p99", "p99.9", "max"))
+        out.append(f"{label:<22}{cells}")
     out += [
         "",
         f"periods overrun (lateness + update > {r.period_us:g} us): {r.overruns} of {r.calls}",
