@@ -30,7 +30,7 @@ LAYERS = {
     "control": 3,
     "sim": 4,
     "analysis": 5, "scenarios": 5, "compare": 5, "run": 5, "sweeps": 5, "latency": 5,
-    "viz": 6,
+    "viz": 6, "ros2": 5,
     "cli": 7, "__init__": 8,
 }  # fmt: skip
 
