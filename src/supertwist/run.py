@@ -171,6 +171,7 @@ def run_scenario(
     progress: bool = True,
     figures: bool = True,
     live: Any = None,
+    mcap: str | Path | None = None,
 ) -> RunOutput:
     """Simulate; write ``result.npz``, ``meta.json``, ``metrics.json``, ``scenario.toml``, figures.
 
@@ -187,6 +188,9 @@ def run_scenario(
         progress: progress bar on stderr.
         figures: draw the ten figures.
         live: optional live viewer passed to :func:`~supertwist.simulate`.
+        mcap: also write the run as an MCAP file of ROS 2 messages there, with the controller's
+            health of every period (:mod:`supertwist.sim.mcap_log`; a run that stopped early
+            too). Needs the ``mcap`` extra.
 
     Raises:
         ConfigError: an invalid scenario or an unusable ``out``.
@@ -195,31 +199,62 @@ def run_scenario(
         KeyboardInterrupt: SIGINT, or :class:`RunInterrupted` on SIGTERM (partial result saved).
     """
     sc = scenario if isinstance(scenario, Scenario) else load_scenario(scenario, overrides)
+    mcap_path = _check_mcap(mcap)
     d = prepare_output(out)
     with output_lock(d), _terminate_as_interrupt():
         for stale in d.glob(".staging-*"):  # left by a killed run (we hold the lock)
             shutil.rmtree(stale, ignore_errors=True)
         stage = Path(tempfile.mkdtemp(dir=d, prefix=".staging-"))
         try:
-            return _run_into(sc, d, stage, progress, figures, live)
+            return _run_into(sc, d, stage, progress, figures, live, mcap_path)
         finally:
             shutil.rmtree(stage, ignore_errors=True)
 
 
-def _run_into(
-    sc: Scenario, d: Path, stage: Path, progress: bool, figures: bool, live: Any
-) -> RunOutput:
-    _write_text(stage / "scenario.toml", sc.to_toml())
+def _check_mcap(mcap: str | Path | None) -> Path | None:
+    """The MCAP path, checked before the run (its folder exists, the extra is installed)."""
+    if mcap is None:
+        return None
+    p = Path(mcap)
+    if str(mcap).strip() == "" or p.is_dir():
+        raise ConfigError(f"--mcap {mcap!r} must be a file path (e.g. run.mcap)")
+    if not p.parent.is_dir():
+        raise ConfigError(f"--mcap {p}: the folder {p.parent} does not exist")
     try:
-        result = simulate(sc, progress=progress, live=live)
+        import mcap_ros2.writer  # noqa: F401
+    except ImportError:
+        msg = "--mcap needs mcap-ros2-support: pip install 'supertwist[mcap]'"
+        raise ConfigError(msg) from None
+    return p
+
+
+def _run_into(
+    sc: Scenario,
+    d: Path,
+    stage: Path,
+    progress: bool,
+    figures: bool,
+    live: Any,
+    mcap: Path | None = None,
+) -> RunOutput:
+    from .sim.health_log import HealthRecorder
+
+    _write_text(stage / "scenario.toml", sc.to_toml())
+    rec = None
+    if mcap is not None and hasattr(sc.controller, "out"):  # (a built-in: health rows)
+        rec = HealthRecorder(sc.controller, int(round(sc.duration / sc.control_period)) + 1)
+    try:
+        result = simulate(sc, progress=progress, live=live, controller=rec)
     except SimulationError as exc:
-        _save_partial(getattr(exc, "result", None), stage, d, "diverged")
+        _save_partial(getattr(exc, "result", None), stage, d, "diverged", rec, mcap)
         raise
     except KeyboardInterrupt as exc:
-        _save_partial(getattr(exc, "partial_result", None), stage, d, "interrupted")
+        _save_partial(getattr(exc, "partial_result", None), stage, d, "interrupted", rec, mcap)
         raise
     result.meta["complete"] = True
     result.save(stage)
+    if mcap is not None:
+        _write_mcap(result, rec, mcap)
     metrics = compute_metrics(result)
     figs: list[Path] = []
     try:
@@ -235,7 +270,14 @@ def _run_into(
     return RunOutput(d, result, metrics, [d / "figures" / p.name for p in figs])
 
 
-def _save_partial(partial: SimResult | None, stage: Path, d: Path, why: str) -> None:
+def _save_partial(
+    partial: SimResult | None,
+    stage: Path,
+    d: Path,
+    why: str,
+    rec: Any = None,
+    mcap: Path | None = None,
+) -> None:
     """Save the signals of a run that stopped early, ``complete: false``, and commit them."""
     if partial is None:
         return
@@ -243,6 +285,20 @@ def _save_partial(partial: SimResult | None, stage: Path, d: Path, why: str) -> 
     partial.meta["stopped"] = why
     partial.save(stage)
     commit(stage, d)
+    if mcap is not None:
+        _write_mcap(partial, rec, mcap)
+
+
+def _write_mcap(result: SimResult, rec: Any, path: Path) -> None:
+    """The MCAP log of a run with its recorded health (the rows ``record_every`` keeps)."""
+    log = None
+    if rec is not None:
+        every = int(result.meta.get("record_every", 1))
+        log, rows = rec.log(), len(result.t)
+        for name in ("innovation", "flags", "fault_periods"):
+            setattr(log, name, getattr(log, name)[::every][:rows])
+        log = log if log.innovation.shape[0] == rows else None
+    result.to_mcap(path, log)
 
 
 def print_summary(out: RunOutput, stream: Any = None) -> None:

@@ -18,9 +18,16 @@ def _cmd_run(args: argparse.Namespace) -> int:
     if args.record_every is not None:
         overrides.append(f"record_every={args.record_every}")
     res = run_scenario(
-        args.scenario, out, overrides, progress=not args.quiet, figures=not args.no_figures
+        args.scenario,
+        out,
+        overrides,
+        progress=not args.quiet,
+        figures=not args.no_figures,
+        mcap=args.mcap,
     )
     print_summary(res)
+    if args.mcap:
+        print(f"mcap       {args.mcap} (ROS 2 messages: open it in Foxglove or PlotJuggler)")
     if args.view:
         from ..viz._cli import cmd_view
 
@@ -52,6 +59,13 @@ def register(sub: Any) -> None:
         default=None,
         metavar="K",
         help="record one control period in K (less memory for long runs; default 1)",
+    )
+    s.add_argument(
+        "--mcap",
+        metavar="FILE",
+        default=None,
+        help="also write the run as an MCAP file of ROS 2 messages (Foxglove, PlotJuggler): "
+        "measured and estimated joint states, efforts, reference, health",
     )
     s.set_defaults(func=_cmd_run)
 

@@ -132,6 +132,21 @@ class SimResult:
             tip=spec.get("tip"),
         )
 
+    def to_mcap(self, path: str | Path, health: Any = None) -> Path:
+        """Write the run as an MCAP file of ROS 2 messages (Foxglove, PlotJuggler open it).
+
+        The topics and messages are listed in :mod:`supertwist.sim.mcap_log`; ``health`` is an
+        optional :class:`~supertwist.sim.health_log.HealthLog` of the run (the controller's
+        health per period), else the health topic carries what the result holds. Needs the
+        ``mcap`` extra.
+
+        Returns:
+            The path written (atomically).
+        """
+        from .mcap_log import write_mcap
+
+        return write_mcap(self, path, health)
+
     def save(self, directory: str | Path) -> Path:
         """Write ``result.npz`` (every signal) and then ``meta.json`` into ``directory``.
 
