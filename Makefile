@@ -4,6 +4,8 @@ VENV   ?= .venv
 PY     := $(VENV)/bin/python
 STAMP  := $(VENV)/.installed
 OUT    ?= results/paper
+# updates of each full `supertwist latency` run of `make bench` (1e6: about 17 minutes each)
+LATENCY_CALLS ?= 1000000
 
 .PHONY: all venv demo test lint docs format bench clean
 
@@ -45,6 +47,8 @@ format: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/run_benchmarks.py
 	$(PY) benchmarks/sweep_benchmark.py
+	$(PY) benchmarks/estimation_benchmark.py
+	$(PY) benchmarks/latency_benchmark.py --calls $(LATENCY_CALLS)
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .ruff_cache .mypy_cache docs/_build docs/api

@@ -39,7 +39,7 @@ if TYPE_CHECKING:
 __all__ = ["DEFAULT_L", "HOSMEstimator", "LevantEstimator"]
 
 #: the default bound of the standard gains [rad/s^3] (docs/estimation.md: chosen from the table)
-DEFAULT_L = 100.0
+DEFAULT_L = 1000.0
 
 Discretization = Literal["explicit", "implicit"]
 
