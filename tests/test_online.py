@@ -134,3 +134,25 @@ def test_online_goals_every_half_second_on_panda_enc16(panda):
     worst = max(st.compute_metrics(r).rms_error)
     assert worst <= 1e-3, worst
     assert ctrl.health.status != "fault"
+
+
+def test_the_online_type_runs_from_a_toml_file_with_the_module_as_plugin(tmp_path):
+    import tomli_w
+
+    from supertwist.cli import main
+
+    cfg = copy.deepcopy(st.load_scenario("paper").config)
+    cfg["trajectory"] = OnlineWaypoints([0.3, 0.7], [[0.5, 0.5], [0.2, 0.9]], [0.0, 0.1],
+                                        1.0, 5.0, 50.0).to_config()  # fmt: skip
+    cfg["duration"] = 1.0
+    for table, key in (("observer", "L"), ("controller", "C"), ("surface", "beta")):
+        cfg[table].pop(key, None) if cfg[table].get(key) == "auto" else None
+    cfg.get("gains", {}).pop("derived", None)
+    path = tmp_path / "online.toml"
+    path.write_text(tomli_w.dumps({k: v for k, v in cfg.items() if v is not None}))
+    out = tmp_path / "run"
+    argv = ["--plugin", "supertwist.sim.online", "run", str(path), "--out", str(out)]
+    assert main([*argv, "--quiet", "--no-figures"]) == 0
+    assert 'type = "online"' in (out / "scenario.toml").read_text()
+    r = st.SimResult.load(out)
+    np.testing.assert_allclose(r.q_des[-1], [0.2, 0.9], atol=1e-6)  # the second goal, reached

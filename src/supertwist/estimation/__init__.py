@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 from ..errors import ConfigError
 from .base import Estimate, VelocityEstimator
 from .baselines import BackwardDifference, ConstantAccelerationKalman, SavitzkyGolay
-from .sliding import DEFAULT_L, HOSMEstimator, LevantEstimator
+from .sliding import DEFAULT_L, HOSMEstimator, LevantEstimator, SlidingModeEstimator
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -29,6 +29,7 @@ __all__ = [
     "HOSMEstimator",
     "LevantEstimator",
     "SavitzkyGolay",
+    "SlidingModeEstimator",
     "VelocityEstimator",
     "encoder_estimator",
 ]

@@ -36,7 +36,7 @@ from .base import VelocityEstimator
 if TYPE_CHECKING:
     from ..robot import Robot
 
-__all__ = ["DEFAULT_L", "HOSMEstimator", "LevantEstimator"]
+__all__ = ["DEFAULT_L", "HOSMEstimator", "LevantEstimator", "SlidingModeEstimator"]
 
 #: the default bound of the standard gains [rad/s^3] (docs/estimation.md: chosen from the table)
 DEFAULT_L = 1000.0
@@ -62,7 +62,27 @@ def _per_joint(L: float | Sequence[float], n: int) -> np.ndarray:
     return np.broadcast_to(Ls, (n,)).copy()
 
 
-class LevantEstimator(VelocityEstimator):
+class SlidingModeEstimator(VelocityEstimator):
+    """Base of the two sliding-mode estimators: the bound L, the discretisation, the alignment.
+
+    Attributes:
+        L: the bound per joint [rad/s^3].
+        c: the alignment factor of ``v = z1 + c a`` [s] (module docstring).
+    """
+
+    order: ClassVar[int] = 2
+
+    def _setup(self, L: float | Sequence[float], discretization: str) -> None:
+        self.c = _alignment(discretization, self.dt)
+        self.discretization = discretization
+        self.L = _per_joint(L, self.n)
+
+    def to_config(self) -> dict[str, Any]:  # noqa: D102
+        L = float(self.L[0]) if np.all(self.L == self.L[0]) else self.L.tolist()
+        return {"type": self.kind, "L": L, "discretization": self.discretization}
+
+
+class LevantEstimator(SlidingModeEstimator):
     """Levant's second-order robust exact differentiator, no model (Levant 2003).
 
     Exact when ``|y'''| <= L`` (in continuous time; module docstring for the discrete one),
@@ -76,7 +96,6 @@ class LevantEstimator(VelocityEstimator):
     """
 
     kind = "levant"
-    order: ClassVar[int] = 2
 
     def __init__(
         self,
@@ -86,9 +105,7 @@ class LevantEstimator(VelocityEstimator):
         discretization: Discretization = "implicit",
     ) -> None:
         super().__init__(dt, n)
-        self.c = _alignment(discretization, self.dt)
-        self.discretization = discretization
-        self.L = _per_joint(L, self.n)
+        self._setup(L, discretization)
         gains = [hosm_gains(float(x)) for x in self.L]
         scheme = 1.0 if discretization == "implicit" else 0.0
         cols = tuple(np.array([g[i] for g in gains]) for i in range(3))
@@ -108,10 +125,6 @@ class LevantEstimator(VelocityEstimator):
         np.multiply(Z[2], self.c, out=self.v)
         self.v += Z[1]
 
-    def to_config(self) -> dict[str, Any]:  # noqa: D102
-        L = float(self.L[0]) if np.all(self.L == self.L[0]) else self.L.tolist()
-        return {"type": self.kind, "L": L, "discretization": self.discretization}
-
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state.pop("_kn_step", None)
@@ -122,7 +135,7 @@ class LevantEstimator(VelocityEstimator):
         self._kn_step = LevantDifferentiator.update_kernel().entry(UPDATE_SIG)
 
 
-class HOSMEstimator(VelocityEstimator):
+class HOSMEstimator(SlidingModeEstimator):
     """The HOSM observer with the nominal model injected: velocity, acceleration, disturbance.
 
     A :class:`~supertwist.HOSMObserver` (one ABA per step) fed with the new sample and the
@@ -141,7 +154,6 @@ class HOSMEstimator(VelocityEstimator):
     """
 
     kind = "hosm"
-    order: ClassVar[int] = 2
     needs_torque: ClassVar[bool] = True
 
     def __init__(
@@ -152,9 +164,7 @@ class HOSMEstimator(VelocityEstimator):
         discretization: Discretization = "implicit",
     ) -> None:
         super().__init__(dt, robot.dof)
-        self.c = _alignment(discretization, self.dt)
-        self.discretization = discretization
-        self.L = _per_joint(L, self.n)
+        self._setup(L, discretization)
         Lo: Any = float(self.L[0]) if np.all(self.L == self.L[0]) else self.L.tolist()
         self.observer = HOSMObserver(robot, self.dt, L=Lo, discretization=discretization)
 
@@ -174,7 +184,3 @@ class HOSMEstimator(VelocityEstimator):
         np.add(Z[obs.DISTURBANCE], obs.model_acceleration(tau), out=self.a)  # type: ignore[arg-type]
         np.multiply(self.a, self.c, out=self.v)
         self.v += Z[obs.VELOCITY]
-
-    def to_config(self) -> dict[str, Any]:  # noqa: D102
-        L = float(self.L[0]) if np.all(self.L == self.L[0]) else self.L.tolist()
-        return {"type": self.kind, "L": L, "discretization": self.discretization}
