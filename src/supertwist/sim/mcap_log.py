@@ -24,7 +24,6 @@ in this module: no ROS installation is needed to write or read the file.
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -137,51 +136,41 @@ def _health(r: SimResult, k: int, log: HealthLog | None, last: bool) -> dict[str
     return {"header": {"stamp": _stamp(float(r.t[k])), "frame_id": ""}, "status": status}
 
 
-def write_mcap(result: SimResult, path: str | Path, health: HealthLog | None = None) -> Path:
-    """Write ``result`` as an MCAP file of ROS 2 messages (module docstring); returns the path.
+def write_mcap(result: SimResult, fh: Any, health: HealthLog | None = None) -> None:
+    """Write ``result`` as MCAP of ROS 2 messages (module docstring) into a binary file.
 
-    Written to a temporary name in the same folder and moved into place when complete.
+    :meth:`SimResult.to_mcap <supertwist.SimResult.to_mcap>` writes a path with it, atomically.
 
     Raises:
-        ConfigError: the extra is missing, the folder does not exist, or ``health`` does not
-            have one row per recorded period.
+        ConfigError: the extra is missing, or ``health`` does not have one row per recorded
+            period.
     """
-    from .result import atomic_write
-
     Writer = _mcap()
-    p = Path(path)
-    if not p.parent.is_dir():
-        raise ConfigError(f"--mcap {p}: the folder {p.parent} does not exist")
     r, N = result, len(result.t)
     if health is not None and health.innovation.shape != r.q.shape:
         raise ConfigError(f"the health log has {health.innovation.shape} rows; the run {r.q.shape}")
-
-    def write(fh: Any) -> None:
-        w = Writer(fh)
-        schemas = {k: w.register_msgdef(k, text) for k, text in MESSAGE_DEFINITIONS.items()}
-        names = r.joint_names
-        for k in range(N):
-            t = float(r.t[k])
-            ns = int(round(t * 1e9))
-            msgs = {
-                "/supertwist/measured": _joint_state(t, names, position=r.q_meas[k]),
-                "/supertwist/estimated": _joint_state(
-                    t, names, position=r.q_hat[k], velocity=r.v_hat[k]
-                ),
-                "/supertwist/true": _joint_state(t, names, position=r.q[k], velocity=r.v[k]),
-                "/supertwist/effort_command": _joint_state(t, names, effort=r.tau[k]),
-                "/supertwist/reference": {
-                    "positions": r.q_des[k].tolist(),
-                    "velocities": r.v_des[k].tolist(),
-                    "accelerations": r.a_des[k].tolist(),
-                    "effort": [],
-                    "time_from_start": _stamp(t),
-                },
-                "/supertwist/health": _health(r, k, health, k == N - 1),
-            }
-            for topic, msg in msgs.items():
-                w.write_message(topic, schemas[TOPICS[topic]], msg, log_time=ns, publish_time=ns)
-        w.finish()
-
-    atomic_write(p, write)
-    return p
+    w = Writer(fh)
+    schemas = {k: w.register_msgdef(k, text) for k, text in MESSAGE_DEFINITIONS.items()}
+    names = r.joint_names
+    for k in range(N):
+        t = float(r.t[k])
+        ns = int(round(t * 1e9))
+        msgs = {
+            "/supertwist/measured": _joint_state(t, names, position=r.q_meas[k]),
+            "/supertwist/estimated": _joint_state(
+                t, names, position=r.q_hat[k], velocity=r.v_hat[k]
+            ),
+            "/supertwist/true": _joint_state(t, names, position=r.q[k], velocity=r.v[k]),
+            "/supertwist/effort_command": _joint_state(t, names, effort=r.tau[k]),
+            "/supertwist/reference": {
+                "positions": r.q_des[k].tolist(),
+                "velocities": r.v_des[k].tolist(),
+                "accelerations": r.a_des[k].tolist(),
+                "effort": [],
+                "time_from_start": _stamp(t),
+            },
+            "/supertwist/health": _health(r, k, health, k == N - 1),
+        }
+        for topic, msg in msgs.items():
+            w.write_message(topic, schemas[TOPICS[topic]], msg, log_time=ns, publish_time=ns)
+    w.finish()

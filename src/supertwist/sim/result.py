@@ -145,7 +145,11 @@ class SimResult:
         """
         from .mcap_log import write_mcap
 
-        return write_mcap(self, path, health)
+        p = Path(path)
+        if not p.parent.is_dir():
+            raise ConfigError(f"{p}: the folder {p.parent} does not exist")
+        atomic_write(p, lambda fh: write_mcap(self, fh, health))
+        return p
 
     def save(self, directory: str | Path) -> Path:
         """Write ``result.npz`` (every signal) and then ``meta.json`` into ``directory``.
