@@ -37,7 +37,7 @@ import numpy as np
 
 from .errors import ConfigError, SupertwistError
 
-__all__ = ["LatencyReport", "format_report", "load_worker", "measure_latency"]
+__all__ = ["LatencyReport", "format_report", "load_worker", "measure_latency", "recording"]
 
 GcMode = Literal["default", "freeze", "disable"]
 Pacing = Literal["sleep", "spin"]
@@ -129,7 +129,7 @@ def load_worker(seconds: float, seed: int = 0) -> None:
         big += 1.0
 
 
-def _recording(name: str, periods: int) -> tuple[Any, list[tuple[float, Any, Any, Any, Any]]]:
+def recording(name: str, periods: int) -> tuple[Any, list[tuple[float, Any, Any, Any, Any]]]:
     """The scenario made ``periods`` long, and its closed-loop samples ``(t, y, qd, vd, ad)``."""
     from .scenarios import load_scenario
     from .sim.simulate import simulate
@@ -247,13 +247,13 @@ def measure_latency(
         raise ConfigError(f"gc mode must be 'default', 'freeze' or 'disable', got {gc_mode!r}")
     if isinstance(load, bool) or not isinstance(load, int) or load < 0:
         raise ConfigError(f"load must be an integer >= 0 (processes), got {load!r}")
-    sc, rows = _recording(scenario, min(RECORD_PERIODS, calls + warmup))
+    sc, rows = recording(scenario, min(RECORD_PERIODS, calls + warmup))
     dt = float(sc.control_period)
     ctrl = sc.make_controller()
     upd = np.zeros(calls, dtype=np.int64)
     late = np.zeros(calls, dtype=np.int64)
-    procs = _start_load(load, calls * dt + 120.0) if load else []
     saved = _schedule(cpu, fifo)
+    procs: list[Any] = []
     runs = [0, 0, 0]
 
     def count(phase: str, info: dict[str, int]) -> None:
@@ -261,6 +261,7 @@ def measure_latency(
             runs[info["generation"]] += 1
 
     try:
+        procs = _start_load(load, calls * dt + 120.0) if load else []
         time.sleep(2.0 if load else 0.0)  # (let the load processes start)
         la0 = os.getloadavg()
         k = _replay(ctrl, rows, warmup, None, None, dt, pacing, 0)
