@@ -83,3 +83,12 @@ def test_mcap_path_is_checked_before_the_run(tmp_path):
     assert not (tmp_path / "o").exists()  # nothing was written
     with pytest.raises(ConfigError, match="must be a file path"):
         run_scenario("paper", tmp_path / "o", ["duration=0.01"], mcap=tmp_path)
+
+
+def test_recording_the_health_does_not_change_the_run(tmp_path):
+    a = run_scenario("panda-enc16", tmp_path / "a", ["duration=0.2"], progress=False,
+                     figures=False, mcap=tmp_path / "a.mcap")  # fmt: skip
+    b = run_scenario("panda-enc16", tmp_path / "b", ["duration=0.2"], progress=False,
+                     figures=False)  # fmt: skip
+    assert np.array_equal(a.result.tau, b.result.tau)
+    assert np.array_equal(a.result.q, b.result.q)
