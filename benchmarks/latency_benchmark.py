@@ -5,6 +5,7 @@ Runs, one after the other (each a process of its own):
 * ``supertwist latency panda-enc16 --calls N`` (the machine as it is: "idle");
 * the same with ``--load 2`` (two load processes: matrix products and a 64 MiB memory sweep,
   supertwist.latency.load_worker);
+* the same with ``--fifo 50`` (SCHED_FIFO, when permitted);
 * N/10 calls with ``--gc default``, ``--gc freeze``, ``--gc disable``, ``--cpu 1``,
   ``--fifo 50`` (when permitted) and ``--pacing spin``;
 
@@ -34,6 +35,7 @@ START, END = "<!-- latency-benchmark:start -->", "<!-- latency-benchmark:end -->
 RUNS: dict[str, tuple[list[str], float]] = {
     "idle": ([], 1.0),
     "loaded": (["--load", "2"], 1.0),
+    "fifo_full": (["--fifo", "50"], 1.0),
     "gc_default": (["--gc", "default"], 0.1),
     "gc_freeze": (["--gc", "freeze"], 0.1),
     "gc_disable": (["--gc", "disable"], 0.1),
@@ -75,14 +77,19 @@ def section(d: Path) -> str:
         "max < 500 us.",
         "",
     ]
-    for name, title in (("idle", "The machine as it was"), ("loaded", "Loaded: `--load 2`")):
+    full = (
+        ("idle", "The machine as it was", ""),
+        ("idle2", "The machine as it was, a second run later", ""),
+        ("loaded", "Loaded: `--load 2`", " --load 2"),
+        ("fifo_full", "Under SCHED_FIFO: `--fifo 50`", " --fifo 50"),
+    )
+    for name, title, flags in full:
         rep = load(name)
         if rep is None:
             continue
         u = rep["update_us"]
         met = u["p99.9"] < 50 and u["max"] < 500
-        cmd = f"supertwist latency panda-enc16 --calls {rep['calls']}"
-        cmd += " --load 2" if name == "loaded" else ""
+        cmd = f"supertwist latency panda-enc16 --calls {rep['calls']}{flags}"
         lines += [f"### {title}", "", f"`{cmd}`:", "", "```text"]
         lines += (d / f"{name}.txt").read_text().rstrip("\n").splitlines()
         lines += ["```", ""]
@@ -95,6 +102,11 @@ def section(d: Path) -> str:
     rows = [(k, load(k)) for k in LABELS]
     if any(r for _, r in rows):
         lines += ["### The options, each a shorter run of its own", ""]
+        lines += [
+            "Each row is `supertwist latency panda-enc16 --calls N` with the option named (gc",
+            "frozen unless named), in a process of its own, one after the other.",
+            "",
+        ]
         lines += [
             "| run | calls | update p50 / p99 / p99.9 / max [us] | wake-up lateness p99 [us] "
             "| overruns | gc runs (gen 0/1/2) | load average before -> after |",

@@ -1,8 +1,9 @@
 """Three facts behind docs/robot_stack.md's real-time section, each measured on panda-enc16.
 
-1. Warm-up: the durations of the first updates after the controller is built and after a
-   reset, against the median of later ones.
-2. The collector: how many gc-tracked objects one update leaves allocated (``gc.get_count()``
+1. Warm-up: the first ``load_scenario`` of a process (the controller's kernels compiled), the
+   durations of the first updates of a new controller and after a reset, against the median
+   of later ones.
+2. The collector: how many gc-tracked objects one update leaves allocated, net (``gc.get_count()``
    before and after 1000 updates with the collector disabled): what decides whether the
    collector ever runs in the loop.
 3. A second Python thread: 5000 updates paced at 1 kHz, with and without another thread of the
@@ -24,10 +25,8 @@ import numpy as np
 from supertwist.latency import recording
 
 
-def first_calls(sc, rows) -> None:
-    t0 = time.perf_counter()
+def first_calls(sc, rows, load_s: float) -> None:
     ctrl = sc.make_controller()
-    build = time.perf_counter() - t0
     ctrl.reset(rows[0][0], rows[0][1])
     d = []
     for row in rows[:1001]:
@@ -40,8 +39,9 @@ def first_calls(sc, rows) -> None:
         a = time.perf_counter_ns()
         ctrl.update(*row)
         e.append((time.perf_counter_ns() - a) / 1e3)
-    print(f"1. building the controller: {build * 1e3:.0f} ms (numba compiles its kernels)")
-    print("   first 5 updates after build [us]:", " ".join(f"{x:.0f}" for x in d[:5]))
+    print(f"1. the first load_scenario of the process: {load_s:.1f} s (it builds the controller: "
+          "numba compiles its kernels, or loads them from its cache)")  # fmt: skip
+    print("   first 5 updates of a new controller [us]:", " ".join(f"{x:.0f}" for x in d[:5]))
     print("   first 5 updates after a reset [us]:", " ".join(f"{x:.0f}" for x in e))
     print(f"   median of updates 100..1000 [us]: {np.median(d[100:]):.1f}")
 
@@ -100,8 +100,13 @@ def paced(sc, rows, busy: bool) -> tuple[float, float, float]:
 
 
 def main() -> None:
+    from supertwist.scenarios import load_scenario
+
+    t0 = time.perf_counter()
+    load_scenario("panda-enc16")
+    load_s = time.perf_counter() - t0
     sc, rows = recording("panda-enc16", 6000)
-    first_calls(sc, rows)
+    first_calls(sc, rows, load_s)
     tracked_objects(sc, rows)
     print(f"3. switch interval {sys.getswitchinterval() * 1e3:g} ms; 5000 updates paced at 1 kHz:")
     for busy in (False, True):
