@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any
 
 GOALS = {"panda": 2.0, "paper": 3.0}
@@ -167,3 +168,18 @@ def report(m: dict[str, Any], runs: dict[str, dict[str, Any]], wall: float, befo
         "",
     ]
     return "\n".join(L)
+
+
+def write_marked(path: Path, start: str, end: str, text: str) -> Path:
+    """Replace the section from ``start`` to ``end`` (a line each) of ``path`` by ``text``.
+
+    ``text`` holds both markers; the section is appended when the file has none.
+    """
+    doc = path.read_text()
+    if start in doc and end in doc:
+        a, b = doc.index(start), doc.index(end) + len(end) + 1
+        doc = doc[:a] + text + doc[b:]
+    else:
+        doc = doc.rstrip("\n") + "\n\n" + text
+    path.write_text(doc)
+    return path

@@ -216,15 +216,9 @@ def section(m: dict[str, Any]) -> str:
 
 def write_section(text: str) -> Path:
     """Replace (or append) the marked section of docs/benchmarks.md."""
-    p = ROOT / "docs" / "benchmarks.md"
-    doc = p.read_text()
-    if START in doc and END in doc:
-        a, b = doc.index(START), doc.index(END) + len(END) + 1
-        doc = doc[:a] + text + doc[b:]
-    else:
-        doc = doc.rstrip("\n") + "\n\n" + text
-    p.write_text(doc)
-    return p
+    from report import write_marked
+
+    return write_marked(ROOT / "docs" / "benchmarks.md", START, END, text)
 
 
 def main() -> None:
