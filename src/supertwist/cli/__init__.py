@@ -73,5 +73,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         print(f"supertwist: error: {exc}", file=sys.stderr)
         return EXIT_IO
-
-
