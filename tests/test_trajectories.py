@@ -329,7 +329,7 @@ def test_config_broadcasts_scalars_to_dof() -> None:
 @pytest.mark.parametrize(
     ("cfg", "match"),
     [
-        ({"type": "circle"}, "valid types: quintic, sinusoid, spline"),
+        ({"type": "circle"}, "valid types: (online, )?quintic, sinusoid, spline"),
         ({"amplitude": 1}, "unknown trajectory type None"),
         (
             {"type": "sinusoid", "amplitude": 1, "frequency": 1, "freq": 2},
