@@ -77,6 +77,14 @@ def section(d: Path) -> str:
         "max < 500 us.",
         "",
     ]
+    las = [x for n in RUNS if (r := load(n)) for x in (r["loadavg_start"][0], r["loadavg_end"][0])]
+    if las:
+        lines += [
+            f"The 1-minute load average over these runs went from {min(las):.2f} to "
+            f"{max(las):.2f} on {load('idle')['ncpu'] if load('idle') else '?'} CPUs: the "
+            "machine was never idle: the goals' idle case was not available, and the first table is the machine as it was.",
+            "",
+        ]
     full = (
         ("idle", "The machine as it was", ""),
         ("idle2", "The machine as it was, a second run later", ""),
