@@ -82,7 +82,8 @@ def section(d: Path) -> str:
         lines += [
             f"The 1-minute load average over these runs went from {min(las):.2f} to "
             f"{max(las):.2f} on {load('idle')['ncpu'] if load('idle') else '?'} CPUs: the "
-            "machine was never idle: the goals' idle case was not available, and the first table is the machine as it was.",
+            "machine was never idle: the goals' idle case was not available, and the first "
+            "table is the machine as it was.",
             "",
         ]
     full = (
