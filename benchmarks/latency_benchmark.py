@@ -77,7 +77,8 @@ def section(d: Path) -> str:
         "max < 500 us.",
         "",
     ]
-    las = [x for n in RUNS if (r := load(n)) for x in (r["loadavg_start"][0], r["loadavg_end"][0])]
+    names = [*RUNS, "idle2"]
+    las = [x for n in names if (r := load(n)) for x in (r["loadavg_start"][0], r["loadavg_end"][0])]
     if las:
         lines += [
             f"The 1-minute load average over these runs went from {min(las):.2f} to "
