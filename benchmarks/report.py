@@ -201,10 +201,10 @@ def report(m: dict[str, Any], runs: dict[str, dict[str, Any]], wall: float, befo
     return "\n".join(L)
 
 
-def write_marked_section(path: Path, text: str, start: str, end: str) -> Path:
-    """Replace the part of ``path`` between the ``start`` and ``end`` markers by ``text``.
+def write_marked(path: Path, start: str, end: str, text: str) -> Path:
+    """Replace the section from ``start`` to ``end`` (a line each) of ``path`` by ``text``.
 
-    ``text`` carries the markers itself; it is appended when the file has none.
+    ``text`` holds both markers; the section is appended when the file has none.
     """
     doc = path.read_text()
     if start in doc and end in doc:

@@ -146,7 +146,7 @@ def section(m: dict[str, Any]) -> str:
     ]  # fmt: skip
     L = [
         START,
-        "## (f) start-up: import, first update, a small sweep",
+        "## (g) start-up: import, first update, a small sweep",
         "",
         "Whole processes timed from outside (`benchmarks/startup_benchmark.py`, run by",
         "`make bench`): the interpreter, the imports and numba's compilation as a user meets",
@@ -191,9 +191,9 @@ def section(m: dict[str, Any]) -> str:
 
 def write_section(text: str) -> Path:
     """Replace (or append) the marked section of docs/benchmarks.md."""
-    from report import write_marked_section  # benchmarks/ (the script's folder), parent only
+    from report import write_marked  # benchmarks/ (the script's folder), parent only
 
-    return write_marked_section(ROOT / "docs" / "benchmarks.md", text, START, END)
+    return write_marked(ROOT / "docs" / "benchmarks.md", START, END, text)
 
 
 def main() -> None:

@@ -216,9 +216,9 @@ def section(m: dict[str, Any]) -> str:
 
 def write_section(text: str) -> Path:
     """Replace (or append) the marked section of docs/benchmarks.md."""
-    from report import write_marked_section  # benchmarks/ (the script's folder), parent only
+    from report import write_marked
 
-    return write_marked_section(ROOT / "docs" / "benchmarks.md", text, START, END)
+    return write_marked(ROOT / "docs" / "benchmarks.md", START, END, text)
 
 
 def main() -> None:

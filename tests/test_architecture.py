@@ -29,11 +29,11 @@ LAYERS = {
     "robots": 1, "robot": 1,
     "paper_arm": 1,
     "uncertainty": 1, "dynamics": 1,
-    "observers": 2,
+    "observers": 2, "estimation": 2,
     "control": 3,
     "sim": 4,
-    "analysis": 5, "scenarios": 5, "compare": 5, "run": 5, "sweeps": 5,
-    "viz": 6,
+    "analysis": 5, "scenarios": 5, "compare": 5, "run": 5, "sweeps": 5, "latency": 5,
+    "viz": 6, "ros2": 5,
     "cli": 7, "__init__": 8,
 }  # fmt: skip
 

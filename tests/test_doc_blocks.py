@@ -12,7 +12,6 @@ from __future__ import annotations
 import logging
 import re
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -83,6 +82,9 @@ def world(scenario: str) -> tuple[dict[str, Any], Arm]:
         "driver_names": driver_names,
         "driver_positions": np.array([arm.q[names.index(n)] for n in driver_names]),
         "stamp_seconds": lambda stamp: stamp.sec + 1e-9 * stamp.nanosec,
+        # a goal and a JointTrajectory-like message, as a stack's callbacks receive them
+        "goal": arm.q + 0.05,
+        "msg": {"points": [{"positions": (arm.q + 0.1).tolist()}]},
     }
     return ns, arm
 
@@ -119,17 +121,5 @@ def test_robot_stack_blocks_run(tmp_path, monkeypatch):
     np.testing.assert_array_equal(ns["y"], ns["driver_positions"][ns["idx"]])
     assert list(np.asarray(ns["driver_names"])[ns["idx"]]) == ns["robot"].joint_names
 
-    # the ROS 2-style node: messages in, efforts out
-    node = ns["SupertwistNode"]()
-    node.trajectory = lambda t: (np.zeros(3), np.zeros(3), np.zeros(3))
-    sent: list[np.ndarray] = []
-    ns["publish_efforts"] = sent.append  # the node's methods read the module namespace
-    names = node.robot.joint_names
-    for k in range(5):
-        stamp = SimpleNamespace(sec=10, nanosec=k * 1_000_000)
-        msg = SimpleNamespace(name=names[::-1], position=[0.01, 0.02, 0.03],
-                              header=SimpleNamespace(stamp=stamp))  # fmt: skip
-        node.on_joint_state(msg)
-        node.on_timer()
-    assert len(sent) == 5  # the first message resets the controller, and each one publishes
-    assert all(s.shape == (3,) and np.all(np.isfinite(s)) for s in sent)
+    # (the ROS 2 node lives in examples/ros2/ and needs ROS; its adapter is tested without it
+    # in tests/test_ros2_adapter.py)

@@ -226,3 +226,17 @@ def test_sweep_runs_on_the_mujoco_plant(tmp_path):
                    progress=False)  # fmt: skip
     assert set(res.table.column("status").to_pylist()) <= {"ok", "not-converged"}
     assert 'engine = "mujoco"' in (tmp_path / "scenario.toml").read_text()
+
+
+def test_an_mjcf_path_in_a_scenario_file_is_taken_from_the_files_folder(tmp_path, monkeypatch):
+    folder = tmp_path / "cell"
+    folder.mkdir()
+    (folder / "vendor.xml").write_text(ASSET.read_text())
+    toml = folder / "s.toml"
+    toml.write_text(
+        '[robot]\nsource = "panda"\n[plant]\nengine = "mujoco"\nmjcf = "vendor.xml"\n'
+        '[trajectory]\ntype = "sinusoid"\namplitude = 0.1\nfrequency = 1.0\n'
+    )
+    monkeypatch.chdir(tmp_path)
+    sc = st.load_scenario(str(toml), ["duration=0.01"])
+    assert sc.config["plant"]["mjcf"] == str((folder / "vendor.xml").resolve())

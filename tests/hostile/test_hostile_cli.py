@@ -415,10 +415,26 @@ CASES: dict[str, tuple[list[str], str, list[str]]] = {
         "error",
         ["--json", "cannot write it"],
     ),  # fmt: skip
+    # -- latency
+    "latency-missing-scenario": (["latency", "{missing}.toml"], "error", ["not found"]),
+    "latency-directory": (["latency", "{dir}"], "error", ["is a directory"]),
+    "latency-calls-zero": (["latency", "paper", "--calls", "0"], "usage", ["--calls"]),
+    "latency-calls-negative": (["latency", "paper", "--calls", "-3"], "usage", ["--calls"]),
+    "latency-calls-nan": (["latency", "paper", "--calls", "nan"], "usage", ["--calls"]),
+    "latency-gc-bogus": (["latency", "paper", "--gc", "bogus"], "usage", ["--gc"]),
+    "latency-pacing-bogus": (["latency", "paper", "--pacing", "x"], "usage", ["--pacing"]),
+    "latency-cpu-absent": (["latency", "paper", "--cpu", "4096"], "error", ["--cpu 4096"]),
+    "latency-fifo-out-of-range": (["latency", "paper", "--fifo", "1000"], "error", ["--fifo"]),
+    "latency-load-negative": (["latency", "paper", "--load", "-1"], "error", ["load"]),
+    "latency-json-directory": (
+        ["latency", "paper", "--calls", "10", "--json", "{dir}"],
+        "error",
+        ["--json", "is a directory"],
+    ),  # fmt: skip
 }
 
 COMMANDS = {"robots", "check-model", "run", "view", "compare", "sweep", "phase", "pareto",
-            "check-gains"}  # fmt: skip
+            "check-gains", "latency"}  # fmt: skip
 
 
 def test_every_subcommand_has_hostile_cases():

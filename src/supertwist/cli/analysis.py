@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from .args import positive_float
+from .args import json_output, positive_float, write_json
 
 #: most starts a phase portrait takes (--grid)
 MAX_STARTS = 10_000
@@ -42,26 +42,14 @@ def register(sub: Any) -> None:
 
 
 def _cmd_check_gains(args: argparse.Namespace) -> int:
-    import json
-    from pathlib import Path
-
     from ..control.gains.check import check_gains
-    from ..errors import ConfigError
     from ..scenarios import load_scenario
-    from ..sim.result import atomic_write
 
-    out = Path(args.json) if args.json else None
-    if out is not None and (out.is_dir() or str(args.json).strip() == ""):
-        raise ConfigError(f"--json {args.json!r} is a directory or empty; give a file path")
+    out = json_output(args.json)
     rep = check_gains(load_scenario(args.scenario, list(args.set)))
     print("\n".join(rep.lines()))
     if out is not None:
-        text = json.dumps(rep.to_dict(), indent=1) + "\n"
-        try:
-            out.parent.mkdir(parents=True, exist_ok=True)
-            atomic_write(out, lambda fh: fh.write(text.encode()))
-        except OSError as exc:
-            raise ConfigError(f"--json {out}: cannot write it ({exc.strerror or exc})") from None
+        write_json(out, rep.to_dict())
     return 0 if rep.passed else 1
 
 

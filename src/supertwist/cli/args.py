@@ -7,9 +7,11 @@ import json
 import math
 import os
 from collections.abc import Callable
+from typing import Any
 
 __all__ = [
     "add_robot_options",
+    "json_output",
     "bounded_int",
     "key_value",
     "lock_list",
@@ -17,6 +19,7 @@ __all__ = [
     "positive_float",
     "positive_int",
     "robot_overrides",
+    "write_json",
 ]
 
 
@@ -125,3 +128,34 @@ def robot_overrides(args: argparse.Namespace) -> list[str]:
     for key, value in getattr(args, "xacro_arg", None) or []:
         out.append(f"robot.xacro_args.{key}={json.dumps(value)}")
     return out
+
+
+def json_output(text: str | None, flag: str = "--json") -> Any:
+    """The path of a JSON output, checked before any work (None: not asked for).
+
+    Raises:
+        ConfigError: a directory or an empty path.
+    """
+    from pathlib import Path
+
+    from ..errors import ConfigError
+
+    if text is None:
+        return None
+    out = Path(text)
+    if out.is_dir() or not str(text).strip():
+        raise ConfigError(f"{flag} {text!r} is a directory or empty; give a file path")
+    return out
+
+
+def write_json(out: Any, obj: Any, flag: str = "--json") -> None:
+    """Write ``obj`` as JSON to ``out`` atomically (its folder made); a ConfigError if it cannot."""
+    from ..errors import ConfigError
+    from ..sim.result import atomic_write
+
+    text = json.dumps(obj, indent=1) + "\n"
+    try:
+        out.parent.mkdir(parents=True, exist_ok=True)
+        atomic_write(out, lambda fh: fh.write(text.encode()))
+    except OSError as exc:
+        raise ConfigError(f"{flag} {out}: cannot write it ({exc.strerror or exc})") from None

@@ -29,7 +29,7 @@ from ..registry import Registry
 if TYPE_CHECKING:
     from ..robot import Robot
 
-__all__ = ["OBSERVERS", "Observer"]
+__all__ = ["OBSERVERS", "UPDATE_SIG", "Observer", "update_kernel_for"]
 
 #: the registered observers (``[observer] type = ...``)
 OBSERVERS: Registry[type[Observer]] = Registry("observer type")
@@ -120,7 +120,7 @@ class Observer(ABC):
 
     def update_kernel(self) -> Kernel:
         """The kernel that advances every joint by one step: ``(Z, P, h, y, f0)``."""
-        return compose(_build_update, self.step_kernel())
+        return update_kernel_for(self.step_kernel())
 
     def row_values(self) -> dict[str, Any]:
         """The value of each constant row (a number or n values); by default the parameters."""
@@ -255,6 +255,11 @@ def _audit(cls: type[Observer]) -> None:
             ) from None
 
     audit_rows(who, cls.spec.row_names, call, 3 * len(names))
+
+
+def update_kernel_for(step: Any) -> Kernel:
+    """The kernel that advances every joint by one step of ``step``: ``(Z, P, h, y, f0)``."""
+    return compose(_build_update, step)
 
 
 def _build_update(step: Any) -> Any:

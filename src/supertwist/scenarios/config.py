@@ -144,9 +144,14 @@ def _within_depth(tree: Any, label: str) -> Any:
 def anchor_paths(cfg: dict[str, Any], folder: Path) -> None:
     """Make the relative paths of a scenario file absolute, taken from the file's ``folder``.
 
-    ``[robot] source`` (when it is a path, not a robot name or XML) and ``[robot]
-    package_dirs``; ``--set`` overrides, applied later, stay relative to the current directory.
+    ``[robot] source`` (when it is a path, not a robot name or XML), ``[robot]
+    package_dirs`` and ``[plant] mjcf``; ``--set`` overrides, applied later, stay relative to
+    the current directory.
     """
+    plant = cfg.get("plant")
+    if isinstance(plant, dict) and isinstance(plant.get("mjcf"), str):
+        if not Path(plant["mjcf"]).expanduser().is_absolute():
+            plant["mjcf"] = os.path.normpath(folder / plant["mjcf"])
     robot = cfg.get("robot")
     if not isinstance(robot, dict):
         return

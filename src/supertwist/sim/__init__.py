@@ -1,5 +1,6 @@
 """Simulation: trajectories, disturbances, sensor model, RK4 plant, closed loop, results."""
 
+from . import online  # noqa: F401  (registers the 'online' trajectory; ruckig on first use)
 from .disturbances import (
     DISTURBANCES,
     ConstantTorque,

@@ -46,8 +46,8 @@ from .plant import Plant
 
 if TYPE_CHECKING:
     from ..robot import Robot
-    from .spec import SimSpec
     from .mujoco_plant import MujocoPlant
+    from .spec import SimSpec
 
 __all__ = [
     "ENGINES",

@@ -136,6 +136,25 @@ class SimResult:
             xacro_args=spec.get("xacro_args"),
         )
 
+    def to_mcap(self, path: str | Path, health: Any = None) -> Path:
+        """Write the run as an MCAP file of ROS 2 messages (Foxglove, PlotJuggler open it).
+
+        The topics and messages are listed in :mod:`supertwist.sim.mcap_log`; ``health`` is an
+        optional :class:`~supertwist.sim.health_log.HealthLog` of the run (the controller's
+        health per period), else the health topic carries what the result holds. Needs the
+        ``mcap`` extra.
+
+        Returns:
+            The path written (atomically).
+        """
+        from .mcap_log import write_mcap
+
+        p = Path(path)
+        if not p.parent.is_dir():
+            raise ConfigError(f"{p}: the folder {p.parent} does not exist")
+        atomic_write(p, lambda fh: write_mcap(self, fh, health))
+        return p
+
     def save(self, directory: str | Path) -> Path:
         """Write ``result.npz`` (every signal) and then ``meta.json`` into ``directory``.
 
