@@ -81,8 +81,9 @@ class ComputedTorqueController(Controller):
         dt: control period [s].
         observer: gives (q_hat, v_hat, d_hat); None for an oracle (``oracle=True``).
         surface: the sliding surface (default :meth:`default_surface`).
-        *args, **kw: the parameters of :attr:`spec` (for every law: ``compensation``,
-            ``saturate``, ``effort_limits``).
+        *args: the parameters of :attr:`spec` in its order (for every law:
+            ``compensation``, ``saturate``, ``effort_limits``).
+        **kw: the same by name.
         oracle: use the plant's true velocity fed through :meth:`feed_oracle`.
         health: the health checks and the fault reaction
             (:class:`~supertwist.control.health.HealthConfig`; default: noise-free sensor,

@@ -57,7 +57,8 @@ class Observer(ABC):
     Args:
         robot: nominal model M0, C0, G0.
         dt: update period [s].
-        *args, **kw: the parameters of :attr:`spec`.
+        *args: the parameters of :attr:`spec`, in its order.
+        **kw: the same by name.
 
     Attributes:
         Z: the state, rows :attr:`state` (updated in place).
