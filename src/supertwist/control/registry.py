@@ -60,9 +60,14 @@ def make_controller(name: str, robot: Robot, dt: float, config: dict[str, Any]) 
     """Build the controller ``name`` for ``robot`` at period ``dt`` from scenario tables.
 
     The ``[sensor]`` table's ``noise_std`` and ``resolution`` go into the controller's health
-    checks (its innovation threshold and the stale-sample test), read at ``reset``.
+    checks (its innovation threshold and the stale-sample test), read at ``reset``; the
+    top-level ``blend_time`` [s] is the length of its reference blend from the measured start
+    (:mod:`supertwist.control.reference`; not given: no blend).
     """
     ctrl = CONTROLLERS.get(name)(robot, dt, config)
+    blend = getattr(ctrl, "blend", None)  # (a plugin's controller may have none)
+    if blend is not None:
+        blend.time = float(config.get("blend_time", 0.0) or 0.0)
     health = getattr(ctrl, "health_config", None)
     sensor = config.get("sensor", {})
     if health is not None and isinstance(sensor, dict):

@@ -33,6 +33,7 @@ from ..sim.spec import SimSpec
 from ..sim.trajectories import Trajectory, trajectory_from_config
 from .config import load_config
 from .schema import validate_config
+from .tables import SCENARIO
 
 __all__ = ["Scenario", "build_scenario", "load_scenario", "memory_estimate"]
 
@@ -186,7 +187,8 @@ def build_scenario(
         cfg = resolve_auto_gains(
             cfg, robot, traj, duration, q0, [t.to_config() for t in dist.terms], dt
         )
-    controller = make_controller(ctype, robot, dt, cfg)
+    blend = float(cfg.get("blend_time", SCENARIO["blend_time"].default))
+    controller = make_controller(ctype, robot, dt, {**cfg, "blend_time": blend})
     resolved = {
         "name": cfg.get("name", Path(label).stem),
         "description": cfg.get("description", ""),
@@ -194,6 +196,7 @@ def build_scenario(
         "control_period": dt,
         "plant_substeps": sub,
         "controller_type": ctype,
+        "blend_time": blend,
         "robot": {k: v for k, v in spec.items() if v is not None},
         "plant": plant_cfg,
         "initial": {"q0": q0.tolist(), "v0": v0.tolist()},

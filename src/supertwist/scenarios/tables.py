@@ -36,6 +36,8 @@ SCENARIO = Spec(
     Param("plant_substeps", integer(1), "RK4 steps of the plant per control period", "", 1),
     Param("controller_type", STR, "the registered controller that runs", "", "ntstc"),
     Param("record_every", integer(1), "record one control period in this many", "", 1),
+    Param("blend_time", num(0), "the reference starts at the first measurement and blends "
+          "into the trajectory over this time (0: the trajectory from the start)", "s", 1.0),
     *(Param(t, TABLE, f"the [{t}] table", "", None) for t in (
         "robot", "plant", "initial", "trajectory", "sensor", "observer", "surface",
         "controller", "gains")),
