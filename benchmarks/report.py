@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 from typing import Any
 
@@ -153,7 +154,8 @@ def report(m: dict[str, Any], runs: dict[str, dict[str, Any]], wall: float, befo
         "converging law and the health checks (commit `b8c213c`); *before specs*: the last",
         "commit before the parameter specs (`03f78df`); *after*: this tree. Each is extracted",
         "by `git archive` and measured by the same script in a process of its own, in the same",
-        "run.",
+        f"run: {m.get('rounds', 1)} rounds over the four trees, each number the median over the",
+        "rounds, so that a drift of the host's speed falls on every tree alike.",
         "",
         "## Machine",
         "",
@@ -214,3 +216,14 @@ def write_marked(path: Path, start: str, end: str, text: str) -> Path:
         doc = doc.rstrip("\n") + "\n\n" + text
     path.write_text(doc)
     return path
+
+
+def marked_sections(doc: str) -> str:
+    """Every ``<!-- name:start -->`` ... ``<!-- name:end -->`` section of ``doc``, in order.
+
+    The other benchmarks' sections, kept when this script rewrites the page's head.
+    """
+    return "\n".join(
+        m.group(0) + "\n"
+        for m in re.finditer(r"^<!-- ([\w-]+):start -->\n.*?^<!-- \1:end -->$", doc, re.S | re.M)
+    )

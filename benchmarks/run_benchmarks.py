@@ -10,9 +10,11 @@
 (f) the plant engines: one control period of the MuJoCo plant against the Pinocchio RK4
     plant's, on the paper arm and the panda (benchmarks/plant_engines.py), interleaved.
 
-Every ratio is measured within one process. ``make bench`` measures this tree ("after") and,
-in a second process of the same run, the code before the redesign ("before": commit
-:data:`BEFORE`, extracted with ``git archive`` into a temporary directory), then writes
+Every ratio is measured within one process. ``make bench`` measures this tree ("after") and
+the code of three earlier commits (:data:`BEFORE`, :data:`ARCHITECTURE`, :data:`SPECS`, each
+extracted with ``git archive`` into a temporary directory), each in a process of its own, in
+``--rounds`` rounds over the four trees (default 3; the median of each number over the rounds),
+so that a drift of the host's speed falls on every tree alike; then it writes
 docs/benchmarks.md.
 
     .venv/bin/python benchmarks/run_benchmarks.py [--quick] [--no-before] [--json FILE]
@@ -42,7 +44,7 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 from reference_loop import reference_loop  # noqa: E402
-from report import report  # noqa: E402
+from report import marked_sections, report  # noqa: E402
 
 #: the last commit before the architecture redesign
 BEFORE = "c27c3b1"
@@ -253,19 +255,39 @@ def measure(quick: bool, with_extensions: bool) -> dict[str, Any]:
     return out
 
 
-# ---------------------------------------------------------------------------- one run, two trees
-def measure_before(quick: bool, commit: str = BEFORE) -> dict[str, Any]:
-    """The same measurements on the code of ``commit``, in a separate process."""
-    with tempfile.TemporaryDirectory() as tmp:
-        tree = Path(tmp)
+# ---------------------------------------------------------------------------- one run, four trees
+def _tree(commit: str | None, tmp: Path) -> dict[str, str]:
+    """The environment that runs the code of ``commit`` (None: this tree)."""
+    if commit is None:
+        return dict(os.environ)
+    tree = tmp / commit
+    if not tree.exists():
+        tree.mkdir()
         archive = subprocess.run(["git", "-C", str(ROOT), "archive", commit, "src", "urdf"],
                                  check=True, capture_output=True).stdout  # fmt: skip
         subprocess.run(["tar", "-x", "-C", str(tree)], input=archive, check=True)
-        out = tree / "before.json"
-        env = {**os.environ, "PYTHONPATH": str(tree / "src")}
-        cmd = [sys.executable, __file__, "--measure-only", "--no-extensions", "--json", str(out)]
-        subprocess.run(cmd + (["--quick"] if quick else []), env=env, check=True)
-        return json.loads(out.read_text())  # type: ignore[no-any-return]
+    return {**os.environ, "PYTHONPATH": str(tree / "src")}
+
+
+def measure_tree(quick: bool, commit: str | None, tmp: Path) -> dict[str, Any]:
+    """The core measurements on the code of ``commit`` (None: this tree), in a new process."""
+    out = tmp / f"{commit or 'after'}.json"
+    cmd = [sys.executable, __file__, "--measure-only", "--no-extensions", "--json", str(out)]
+    subprocess.run(cmd + (["--quick"] if quick else []), env=_tree(commit, tmp), check=True)
+    return json.loads(out.read_text())  # type: ignore[no-any-return]
+
+
+def median_of(rounds: list[Any]) -> Any:
+    """The leaf-wise median of the rounds' results (dicts and lists of the same shape)."""
+    first = rounds[0]
+    if isinstance(first, dict):
+        return {k: median_of([r[k] for r in rounds]) for k in first}
+    if isinstance(first, list):
+        return [median_of([r[i] for r in rounds]) for i in range(len(first))]
+    if isinstance(first, bool) or not isinstance(first, int | float):
+        return first
+    value = float(np.median(rounds))
+    return int(value) if isinstance(first, int) else value
 
 
 def main() -> None:
@@ -273,7 +295,8 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer repetitions (smoke test)")
     ap.add_argument("--json", type=Path, help="write the raw numbers here")
     ap.add_argument("--measure-only", action="store_true", help="this tree only, no doc")
-    ap.add_argument("--no-before", action="store_true", help="skip the 'before' tree")
+    ap.add_argument("--no-before", action="store_true", help="skip the older trees")
+    ap.add_argument("--rounds", type=int, default=3, help="rounds over the trees (median)")
     ap.add_argument("--no-extensions", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args()
     t0 = time.perf_counter()
@@ -282,21 +305,28 @@ def main() -> None:
         if args.json:
             args.json.write_text(json.dumps(res, indent=1) + "\n")
         return
-    runs: dict[str, dict[str, Any]] = {}
+    trees: dict[str, str | None] = {}
     if not args.no_before:
-        print(f"measuring: before (commit {BEFORE})", file=sys.stderr)
-        runs["before"] = measure_before(args.quick)
-        print(f"measuring: architecture (commit {ARCHITECTURE})", file=sys.stderr)
-        runs["architecture"] = measure_before(args.quick, ARCHITECTURE)
-        print(f"measuring: before specs (commit {SPECS})", file=sys.stderr)
-        runs["before specs"] = measure_before(args.quick, SPECS)
-    print("measuring: after (this tree)", file=sys.stderr)
-    runs["after"] = measure(args.quick, True)
-    m = machine()
+        trees.update({"before": BEFORE, "architecture": ARCHITECTURE, "before specs": SPECS})
+    trees["after"] = None
+    rounds: dict[str, list[dict[str, Any]]] = {name: [] for name in trees}
+    with tempfile.TemporaryDirectory() as tmp:
+        for i in range(max(1, args.rounds)):  # the trees alternate: a drift of the host's
+            for name, commit in trees.items():  # speed falls on every tree alike
+                print(f"measuring: round {i + 1}, {name} ({commit or 'this tree'})",
+                      file=sys.stderr)  # fmt: skip
+                rounds[name].append(measure_tree(args.quick, commit, Path(tmp)))
+    runs = {name: median_of(r) for name, r in rounds.items()}
+    print("measuring: the extensions (this tree)", file=sys.stderr)
+    ext = measure(args.quick, True)
+    runs["after"].update({k: ext[k] for k in ("extensions", "plant_engines")})
+    m = {**machine(), "rounds": max(1, args.rounds)}
     wall = time.perf_counter() - t0
     if args.json:
         args.json.write_text(json.dumps({"machine": m, "runs": runs}, indent=1) + "\n")
-    (ROOT / "docs" / "benchmarks.md").write_text(report(m, runs, wall, BEFORE))
+    page = ROOT / "docs" / "benchmarks.md"
+    kept = marked_sections(page.read_text()) if page.exists() else ""
+    page.write_text(report(m, runs, wall, BEFORE) + ("\n" + kept if kept else ""))
     print(f"wrote docs/benchmarks.md ({wall:.0f} s)", file=sys.stderr)
 
 
