@@ -16,22 +16,24 @@ import pinocchio as pin
 
 from .errors import ConfigError
 
-__all__ = ["Scale", "payload_mass_offset", "perturbed_model"]
+__all__ = ["Scale", "armature_values", "payload_mass_offset", "perturbed_model", "with_armature"]
 
 #: a factor for every link, one per joint, or {joint_name: factor}; None means 1
 Scale = float | Sequence[float] | Mapping[str, float] | None
 
 
-def _per_joint(joint_names: Sequence[str], value: Scale, what: str) -> np.ndarray:
+def _per_joint(
+    joint_names: Sequence[str], value: Scale, what: str, fill: float = 1.0, positive: bool = True
+) -> np.ndarray:
     names = list(joint_names)
     n = len(names)
     if value is None:
-        return np.ones(n)
+        return np.full(n, fill)
     if isinstance(value, Mapping):
         unknown = [k for k in value if k not in names]
         if unknown:
             raise ConfigError(f"{what}: unknown joint(s) {unknown}; keys are joint names {names}")
-        out = np.ones(n)
+        out = np.full(n, fill)
         for k, s in value.items():
             out[names.index(k)] = float(s)
     else:
@@ -45,8 +47,33 @@ def _per_joint(joint_names: Sequence[str], value: Scale, what: str) -> np.ndarra
                 f"{what} must be a number, one value per joint ({n}) or a mapping joint name -> "
                 f"value; got shape {arr.shape}"
             )
-    if not np.all(np.isfinite(out)) or np.any(out <= 0):
-        raise ConfigError(f"{what} must be finite and > 0 (a factor), got {out}")
+    if not np.all(np.isfinite(out)) or np.any(out <= 0 if positive else out < 0):
+        kind = "> 0 (a factor)" if positive else ">= 0"
+        raise ConfigError(f"{what} must be finite and {kind}, got {out}")
+    return out
+
+
+def armature_values(joint_names: Sequence[str], armature: Scale, what: str) -> np.ndarray:
+    """Rotor inertia per joint [kg m^2] from a number, one per joint or ``{joint: value}``.
+
+    Joints a mapping leaves out get 0.
+
+    Raises:
+        ConfigError: a negative or non-finite value, another length, an unknown joint name.
+    """
+    return _per_joint(joint_names, armature, what, fill=0.0, positive=False)
+
+
+def with_armature(
+    model: pin.Model, joint_names: Sequence[str], armature: Scale, what: str = "armature"
+) -> pin.Model:
+    """A copy of ``model`` whose rotor inertia (``model.armature``) is ``armature`` [kg m^2].
+
+    Pinocchio adds ``model.armature`` to the diagonal of the joint-space inertia in CRBA and
+    honours it in RNEA and ABA: ``M(q)`` becomes ``M0(q) + diag(armature)``.
+    """
+    out = pin.Model(model)
+    out.armature = armature_values(joint_names, armature, what)
     return out
 
 

@@ -33,6 +33,7 @@ from ._arm_model import (
 from ._arm_model import joint_kind as _joint_kind
 from ._grippers import chain_end_frame
 from ._inertia import perturbed_model
+from ._inertia import with_armature as _model_with_armature
 from .errors import ConfigError, MissingMeshWarning, URDFError
 from .robots import RobotOrigin, srdf_posture
 
@@ -168,6 +169,11 @@ class Robot:
     def tool_frame(self) -> str:
         """Name of the frame at the end of the chain (payload and end-effector path)."""
         return self._tool_frame
+
+    @property
+    def armature(self) -> FloatArray:
+        """Rotor inertia of each joint [kg m^2] (``model.armature``; 0 unless declared)."""
+        return np.array(self._model.armature, dtype=float)
 
     @property
     def total_mass(self) -> float:
@@ -345,6 +351,23 @@ class Robot:
         )
         return r
 
+    def with_armature(self, armature: float | Sequence[float] | Mapping[str, float]) -> Robot:
+        """A new Robot whose joints carry the rotor inertia ``armature`` [kg m^2].
+
+        URDFs have no field for the rotor inertia reflected through a gearbox (the motor's
+        rotor inertia times the gear ratio squared); this sets it: ``M(q)`` becomes
+        ``M0(q) + diag(armature)`` in every method (Pinocchio's CRBA, RNEA and ABA).
+
+        Args:
+            armature: one value for every joint, one per joint, or ``{joint_name: value}``
+                (joints left out get 0); each >= 0 [kg m^2]. It replaces the current one.
+
+        Raises:
+            ConfigError: a negative or non-finite value, another length, an unknown joint.
+        """
+        model = _model_with_armature(self._model, self.joint_names, armature)
+        return self.with_model(model, name=self.name)
+
     def perturbed(
         self,
         mass_scale: float | Sequence[float] | Mapping[str, float] | None = None,
@@ -379,6 +402,7 @@ def load_robot(
     mesh_roots: Sequence[str | os.PathLike[str]] = (),
     package_dirs: Sequence[str | os.PathLike[str]] = (),
     xacro_args: Mapping[str, Any] | None = None,
+    armature: float | Sequence[float] | Mapping[str, float] | None = None,
 ) -> Robot:
     """Load a fixed-base serial arm.
 
@@ -404,6 +428,8 @@ def load_robot(
             ``$AMENT_PREFIX_PATH`` (:mod:`supertwist.robots.packages`).
         xacro_args: arguments of a xacro file (``<xacro:arg>``), e.g. ``{"prefix": "L_"}``;
             needs the ``xacro`` extra.
+        armature: rotor inertia of the joints [kg m^2] (:meth:`Robot.with_armature`; a URDF
+            has none): a number, one per joint or ``{joint_name: value}``. None: 0.
 
     Returns:
         The Robot (missing meshes only warn: dynamics do not need them).
@@ -436,7 +462,7 @@ def load_robot(
     ref = reference_angles(full, model, q_ref_full)
     check_mass_matrix(model, src.label)
     resolved, missing = _checked_meshes(src, info, mesh_roots)
-    return Robot(
+    robot = Robot(
         model,
         name=src.entry.name if src.entry is not None else info.name,
         reference_posture=ref,
@@ -450,6 +476,7 @@ def load_robot(
             src.xacro_args,
         ),
     )
+    return robot if armature is None else robot.with_armature(armature)
 
 
 def _checked_meshes(
