@@ -19,6 +19,7 @@ import tomli_w
 
 from ..control.base import Controller
 from ..control.gains import needs_auto, resolve_auto_gains
+from ..control.gains.box import geometric_armature
 from ..control.registry import CONTROLLERS, controller_spec, make_controller
 from ..control.surfaces import SURFACES
 from ..errors import ConfigError, MissingMeshWarning
@@ -202,8 +203,9 @@ def build_scenario(
         "sensor": sensor.to_config(),
         **resolved_components(cfg),
     }
-    if "gains" in cfg:
-        resolved["gains"] = cfg["gains"]
+    for table in ("gains", "uncertainty"):
+        if table in cfg:
+            resolved[table] = cfg[table]
     if record_every != 1:
         resolved["record_every"] = record_every
     return Scenario(
@@ -240,6 +242,7 @@ def _nominal_robot(
         "tip": robot_cfg.get("tip"),
         "package_dirs": robot_cfg.get("package_dirs"),
         "xacro_args": robot_cfg.get("xacro_args"),
+        "armature": None,
     }
     if isinstance(spec["package_dirs"], str):
         spec["package_dirs"] = [spec["package_dirs"]]
@@ -262,6 +265,10 @@ def _nominal_robot(
             )
         if cache is not None:
             cache[key] = robot
+    if robot_cfg.get("armature") is not None:
+        arm = _nominal_armature(robot_cfg["armature"], robot, cfg)
+        robot = robot.with_armature(arm)
+        spec["armature"] = [float(x) for x in robot.armature]
     origin = robot.origin
     is_file = robot_entry(spec["source"]) is None and not spec["source"].lstrip().startswith("<")
     if origin is not None and is_file:
@@ -269,6 +276,21 @@ def _nominal_robot(
         spec["source"] = origin.source
         spec["package_dirs"] = list(dict.fromkeys([*(dirs or ()), *origin.package_dirs])) or None
     return robot, spec
+
+
+def _nominal_armature(value: Any, robot: Robot, cfg: dict[str, Any]) -> Any:
+    """``[robot] armature``: as given, or ``"auto"``: the geometric centre of the box's range."""
+    if value != "auto":
+        return value
+    box = (cfg.get("uncertainty") or {}).get("armature")
+    if box is None:
+        raise ConfigError(
+            "robot.armature = 'auto' takes the nominal rotor inertia from the range "
+            "[uncertainty] armature = [lo, hi] [kg m^2], which is not set: declare the range, "
+            "or give robot.armature as numbers"
+        )
+    pairs = np.broadcast_to(np.asarray(box, dtype=float), (robot.dof, 2))
+    return geometric_armature(robot, pairs[:, 0], pairs[:, 1])
 
 
 def _plant(robot: Robot, cfg: dict[str, Any]) -> tuple[Robot, dict[str, Any]]:

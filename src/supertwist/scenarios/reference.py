@@ -35,6 +35,7 @@ out. `"auto"` (where a key allows it) is derived from the model when the scenari
 _FIXED = (
     ("", "The top level"), ("robot", "`[robot]`"), ("plant", "`[plant]`"),
     ("initial", "`[initial]`"), ("sensor", "`[sensor]`"), ("gains", "`[gains]`"),
+    ("uncertainty", "`[uncertainty]`"),
 )  # fmt: skip
 
 

@@ -3,7 +3,8 @@
 Nothing is declared here: each table's keys come from their one declaration, a
 :class:`~supertwist.params.Spec` (the fixed tables in :mod:`supertwist.scenarios.tables`,
 ``[sensor]`` from :class:`~supertwist.sim.sensor.Sensor`, ``[gains]`` from
-:data:`~supertwist.control.gains.auto.GAINS_SPEC`, and each component table from the spec of
+:data:`~supertwist.control.gains.auto.GAINS_SPEC`, ``[uncertainty]`` from
+:data:`~supertwist.control.gains.table.UNCERTAINTY_SPEC`, and each component table from the spec of
 the component its ``type`` names, a plugin's as a built-in's). A table of our own rather than
 pydantic or msgspec (docs/reliability.md gives the reasons): the components are pluggable, and
 the messages name the dotted key, the expected type and the value given, which is what
@@ -21,6 +22,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..control.gains.auto import GAINS_SPEC
+from ..control.gains.table import UNCERTAINTY_SPEC, check_moved_keys
 from ..control.registry import CONTROLLERS, controller_spec
 from ..control.surfaces import SURFACES
 from ..errors import ConfigError
@@ -39,7 +41,8 @@ _TYPE = {"type": STR}
 def table_specs() -> dict[str, Spec]:
     """The fixed tables' specs by table name (``""``: the top level)."""
     return {"": SCENARIO, "robot": ROBOT, "plant": PLANT, "initial": INITIAL,
-            "sensor": Sensor.spec, "gains": GAINS_SPEC}  # fmt: skip
+            "sensor": Sensor.spec, "gains": GAINS_SPEC,
+            "uncertainty": UNCERTAINTY_SPEC}  # fmt: skip
 
 
 def _no_quoted_booleans(key: str, value: Any) -> None:
@@ -103,6 +106,7 @@ def validate_config(cfg: Any) -> None:
     if unknown:
         raise ConfigError(f"unknown scenario keys {unknown}; valid keys: {sorted(SCENARIO.names)}")
     SCENARIO.check_table(dict(cfg), "")
+    check_moved_keys(cfg.get("gains"))
     for name, spec in table_specs().items():
         if name and name in cfg:
             spec.check_table(cfg[name], name)

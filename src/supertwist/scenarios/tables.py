@@ -2,8 +2,9 @@
 
 The component tables (``[observer]``, ``[surface]``, ``[controller]``, ``[trajectory]``,
 ``[[disturbances]]``) are declared by their components' own specs, ``[sensor]`` by
-:class:`~supertwist.sim.sensor.Sensor` and ``[gains]`` by
-:data:`~supertwist.control.gains.auto.GAINS_SPEC`.
+:class:`~supertwist.sim.sensor.Sensor`, ``[gains]`` by
+:data:`~supertwist.control.gains.auto.GAINS_SPEC` and ``[uncertainty]`` by
+:data:`~supertwist.control.gains.table.UNCERTAINTY_SPEC`.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ SCENARIO = Spec(
     Param("record_every", integer(1), "record one control period in this many", "", 1),
     *(Param(t, TABLE, f"the [{t}] table", "", None) for t in (
         "robot", "plant", "initial", "trajectory", "sensor", "observer", "surface",
-        "controller", "gains")),
+        "controller", "gains", "uncertainty")),
     Param("disturbances", TABLE | _TABLES, "the [[disturbances]] terms, summed", "", None),
     doc="Keys outside any table; the tables themselves follow.",
 )  # fmt: skip
@@ -62,6 +63,16 @@ _PAYLOAD = num(0) | Type(
     ),
 )
 
+_ARMATURE = (
+    num(0)
+    | list_of(num(0))
+    | literal("auto")
+    | Type(
+        "a table {joint = value >= 0}",
+        lambda v: isinstance(v, dict) and all(num(0).accept(x) for x in v.values()),
+    )
+)
+
 #: ``[robot]``: the nominal model
 ROBOT = Spec(
     Param("source", STR, "robot name, .urdf path or URDF XML"),
@@ -77,6 +88,9 @@ ROBOT = Spec(
                              lambda v: isinstance(v, dict) and all(
                                  isinstance(x, str | int | float) for x in v.values())),
           "arguments of a .xacro source", "", None),
+    Param("armature", _ARMATURE, "rotor inertia of each joint in the nominal model (URDFs have "
+          "none): a number, one per joint, {joint = value}, or 'auto': the geometric centre of "
+          "[uncertainty] armature (docs/gains.md)", "kg m^2", None),
     doc="The nominal model: what the controller and the observer know. Paths are taken "
     "from the scenario file's folder.",
 )  # fmt: skip

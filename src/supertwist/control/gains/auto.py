@@ -3,10 +3,11 @@
 ``[observer] L``, ``[controller] C`` and ``[surface] beta`` may be ``"auto"`` in a scenario;
 :func:`resolve_auto_gains` replaces them by the numbers of
 :func:`~supertwist.control.gains.derivation.derive_gains` and
-:func:`~supertwist.control.gains.derivation.surface_beta`, taking the uncertainty the design
-assumes from the ``[gains]`` and ``[plant]`` tables and the disturbance bounds from the
-``[[disturbances]]`` tables (:func:`disturbance_bounds`). The derivation itself is in
-:mod:`supertwist.control.gains.derivation`.
+:func:`~supertwist.control.gains.derivation.surface_beta`, over the box the ``[uncertainty]``
+table declares (:mod:`supertwist.control.gains.table`; by default what the ``[plant]`` table
+perturbs), with the other disturbances' bounds from the ``[[disturbances]]`` tables
+(:func:`disturbance_bounds`); the ``[gains]`` table says how (margin, samples, ...). The
+derivation itself is in :mod:`supertwist.control.gains.derivation`.
 """
 
 from __future__ import annotations
@@ -18,8 +19,10 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from ...errors import ConfigError
-from ...params import BOOL, TABLE, Param, Spec, integer, num
+from ...params import BOOL, TABLE, Param, Spec, integer, literal, num
+from .bounds import OFFSET_CORNERS
 from .derivation import (
+    MARGIN,
     SAMPLING_TOLERANCE,
     DerivedGains,
     Uncertainty,
@@ -27,6 +30,7 @@ from .derivation import (
     largest_period,
     sampling_error,
 )
+from .table import check_moved_keys, resolved_table, uncertainty_from_config
 
 if TYPE_CHECKING:
     from ...robot import Robot
@@ -37,6 +41,7 @@ __all__ = [
     "GAINS_KEYS",
     "GAINS_SPEC",
     "AutoContext",
+    "blend_time",
     "design_bounds",
     "disturbance_bounds",
     "needs_auto",
@@ -46,32 +51,38 @@ __all__ = [
 #: the value that asks for a derived gain in a scenario table
 AUTO = "auto"
 
-#: the ``[gains]`` table of a scenario: how ``"auto"`` gains are derived
+#: the ``[gains]`` table of a scenario: how ``"auto"`` gains are derived (the box they cover is
+#: ``[uncertainty]``, :data:`~supertwist.control.gains.table.UNCERTAINTY_SPEC`)
 GAINS_SPEC = Spec(
-    Param("safety", num(1), "factor on the derived bounds", "", 1.5),
+    Param("margin", num(1), "factor on the bounds the box gives", "", MARGIN),
     Param("samples", integer(2), "trajectory samples of the derivation", "", 1000),
     Param("min_bound", num(0, open_lo=True), "floor of the derived bounds", "rad/s^3", 1.0),
-    Param("mass_uncertainty", num(0), "relative link-mass uncertainty the design covers "
-          "(not set: the [plant] perturbation's)", "", None),
-    Param("inertia_uncertainty", num(0), "relative link-inertia uncertainty the design covers "
-          "(not set: the [plant] perturbation's)", "", None),
-    Param("payload", num(0), "payload mass the design covers (not set: the [plant] "
-          "payload's)", "kg", None),
     Param("per_joint_observer", BOOL, "one observer bound L per joint (else the largest)", "",
           False),
     Param("sampling_tolerance", num(0, open_lo=True), "the largest sampling error "
           "1.1 max(C, L) dt^2 the derived gains may have at the control period", "rad",
           SAMPLING_TOLERANCE),
+    Param("friction_rate", BOOL, "the bounds C and L also cover the friction's derivative "
+          "(its |d| is always covered)", "", False),
+    Param("blend_time", num(0), "the controller's reference blend from the measured start "
+          "that the bounds follow from the offset's corners (not set: the [controller]'s "
+          "blend_time, else 0: none)", "s", None),
+    Param("offset_corners", literal(*OFFSET_CORNERS), "the start offset's corners the blend "
+          "is bounded from: the four sign patterns or all 2^n", "", "patterns"),
     Param("derived", TABLE, "what the derivation found (written by the build, read back "
           "as a record)", "", None),
-    doc="How 'auto' gains are derived: the uncertainty the design covers, its margin.",
+    doc="How 'auto' gains are derived from the [uncertainty] box: the margin, the samples.",
 )  # fmt: skip
 #: keys of the ``[gains]`` table of a scenario
 GAINS_KEYS = set(GAINS_SPEC.names)
 
 
 def disturbance_bounds(
-    terms: Sequence[Mapping[str, Any]], n: int, speed: np.ndarray, accel: np.ndarray
+    terms: Sequence[Mapping[str, Any]],
+    n: int,
+    speed: np.ndarray,
+    accel: np.ndarray,
+    friction: bool = True,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Per-joint bounds on |tau_d| and |tau_d'| from ``[[disturbances]]`` tables.
 
@@ -84,6 +95,7 @@ def disturbance_bounds(
         n: number of joints.
         speed: peak |qd'| per joint [rad/s].
         accel: peak |qd''| per joint [rad/s^2].
+        friction: count the ``friction`` terms (False: the box's friction columns cover them).
 
     Returns:
         ``(torque_bound, torque_rate_bound)``, each (n,) [N m], [N m/s].
@@ -105,6 +117,8 @@ def disturbance_bounds(
             rate += amp * vec(t.get("frequency", 0.0))
         elif kind == "constant":
             bound += vec(t.get("value", 0.0))
+        elif kind == "friction" and not friction:
+            continue
         elif kind == "friction":
             b, c = vec(t.get("viscous", 0.0)), vec(t.get("coulomb", 0.0))
             vs = float(t.get("v_smooth", 1e-3))
@@ -158,23 +172,26 @@ class AutoContext:
 
     Attributes:
         trajectory: the desired trajectory; duration: its length [s]; samples: trajectory
-            samples of the derivation; initial_error: ``max |q0 - qd(0)|`` [rad];
-            per_joint_observer: ``[gains] per_joint_observer``.
+            samples of the derivation; initial_error: the largest start offset the box
+            declares, ``max_j [uncertainty] q0_offset`` (by default ``max |q0 - qd(0)|``)
+            [rad]; per_joint_observer: ``[gains] per_joint_observer``.
     """
 
     def __init__(self, cfg: Mapping[str, Any], robot: Robot, trajectory: Any, duration: float,
                  q0: np.ndarray, disturbances: Sequence[Mapping[str, Any]]) -> None:  # fmt: skip
-        self._args = (cfg, robot, trajectory, duration, disturbances)
-        self._bounds: tuple[DerivedGains, dict[str, Any], dict[str, float]] | None = None
+        self._args = (cfg, robot, trajectory, duration, disturbances, q0)
+        self._bounds: tuple[DerivedGains, dict[str, Any], Uncertainty] | None = None
         gcfg = _gains_table(cfg)
         self.trajectory, self.duration = trajectory, duration
         self.samples = int(gcfg.get("samples", 1000))
         self.per_joint_observer = bool(gcfg.get("per_joint_observer", False))
-        qd0 = trajectory.sample(np.zeros(1))[0][0]  # the desired position at t = 0
-        self.initial_error = float(np.abs(np.asarray(q0) - qd0).max())
+        off = (cfg.get("uncertainty") or {}).get("q0_offset")
+        if off is None:
+            off = np.asarray(q0) - trajectory.sample(np.zeros(1))[0][0]  # (from qd(0))
+        self.initial_error = float(np.abs(np.asarray(off, dtype=float)).max())
 
     @property
-    def bounds(self) -> tuple[DerivedGains, dict[str, Any], dict[str, float]]:
+    def bounds(self) -> tuple[DerivedGains, dict[str, Any], Uncertainty]:
         """:func:`design_bounds` of the scenario (computed on first use)."""
         if self._bounds is None:
             self._bounds = design_bounds(*self._args)
@@ -186,28 +203,35 @@ class AutoContext:
         return self.bounds[0]
 
 
-def _uncertainty_from_plant(plant: Mapping[str, Any], gains: Mapping[str, Any]) -> dict[str, float]:
-    """Default uncertainty magnitudes: what the ``[plant]`` table perturbs, if not given."""
+def blend_time(cfg: Mapping[str, Any]) -> float:
+    """The reference blend the derivation follows [s] (``[gains] blend_time`` documents it).
 
-    def spread(x: Any) -> float:
-        if x is None:
-            return 0.0
-        vals = list(x.values()) if isinstance(x, Mapping) else np.atleast_1d(x).tolist()
-        return float(max(abs(float(v) - 1.0) for v in vals)) if vals else 0.0
+    ``[gains] blend_time`` if given, else the ``[controller]`` table's ``blend_time``, else
+    the default its controller declares for that key, else 0 (no blend).
+    """
+    from ..registry import controller_spec
 
-    rel = float(plant.get("relative") or 0.0)
-    pay = plant.get("payload") or 0.0
-    pay_mass = float(pay[0] if isinstance(pay, list | tuple) else pay)
-    return {
-        "mass_uncertainty": round(
-            float(gains.get("mass_uncertainty", max(spread(plant.get("mass_scale")), rel))), 12
-        ),
-        "inertia_uncertainty": round(
-            float(gains.get("inertia_uncertainty", max(spread(plant.get("inertia_scale")), rel))),
-            12,
-        ),
-        "payload": float(gains.get("payload", pay_mass)),
-    }
+    gains = cfg.get("gains") or {}
+    if gains.get("blend_time") is not None:
+        return float(gains["blend_time"])
+    ctrl = cfg.get("controller") or {}
+    if isinstance(ctrl.get("blend_time"), int | float):
+        return float(ctrl["blend_time"])
+    spec = controller_spec(str(cfg.get("controller_type", "ntstc")))
+    if spec is not None and "blend_time" in spec:
+        default = spec["blend_time"].default
+        return float(default) if isinstance(default, int | float) else 0.0
+    return 0.0
+
+
+def _start_offset(cfg: Mapping[str, Any], trajectory: Any, q0: Any) -> np.ndarray:
+    """``|q0 - qd(0)|`` of the scenario (q0 given, or the resolved ``[initial] q0`` list)."""
+    qd0 = np.asarray(trajectory.sample(np.zeros(1))[0][0], dtype=float)
+    if q0 is None:
+        q0 = (cfg.get("initial") or {}).get("q0")
+        if not isinstance(q0, list | tuple | np.ndarray):
+            return np.zeros_like(qd0)
+    return np.abs(np.asarray(q0, dtype=float) - qd0)
 
 
 def design_bounds(
@@ -216,35 +240,49 @@ def design_bounds(
     trajectory: Any,
     duration: float,
     disturbances: Sequence[Mapping[str, Any]],
-) -> tuple[DerivedGains, dict[str, Any], dict[str, float]]:
-    """The bounds the design assumes: :func:`derive_gains` with the scenario's uncertainty.
+    q0: Any = None,
+) -> tuple[DerivedGains, dict[str, Any], Uncertainty]:
+    """The bounds the design assumes: :func:`derive_gains` over the scenario's box.
+
+    Args:
+        cfg: the scenario configuration (``[uncertainty]``, ``[gains]``, ``[plant]``, ...).
+        robot: the nominal robot.
+        trajectory: the desired trajectory.
+        duration: run length [s].
+        disturbances: the resolved ``[[disturbances]]`` tables.
+        q0: the start [rad] (its offset is the box's default ``q0_offset``; None: the
+            resolved ``[initial] q0``).
 
     Returns:
-        (the derived gains, the checked ``[gains]`` table without ``derived``, the uncertainty
-        magnitudes used). ``extra`` of the gains holds the disturbance bounds.
+        (the derived gains, the checked ``[gains]`` table without ``derived``, the box).
+        ``extra`` of the gains holds the disturbance bounds.
     """
     gcfg = _gains_table(cfg)
-    mags = _uncertainty_from_plant(cfg.get("plant", {}), gcfg)
     samples = int(gcfg.get("samples", 1000))
     n = robot.dof
     ts = np.linspace(0.0, float(duration), samples)
     _, V, A = trajectory.sample(ts)
-    tb, rb = disturbance_bounds(disturbances, n, np.abs(V).max(axis=0), np.abs(A).max(axis=0))
-    unc = Uncertainty(**mags, torque_bound=tb, torque_rate_bound=rb)
+    tb, rb = disturbance_bounds(disturbances, n, np.abs(V).max(axis=0), np.abs(A).max(axis=0),
+                                friction=False)  # fmt: skip
+    unc = uncertainty_from_config(cfg, robot, disturbances, tb, rb,
+                                  _start_offset(cfg, trajectory, q0))  # fmt: skip
     g = derive_gains(
         robot,
         trajectory,
         duration,
         unc,
-        safety=float(gcfg.get("safety", 1.5)),
+        margin=float(gcfg.get("margin", MARGIN)),
         samples=samples,
         min_bound=float(gcfg.get("min_bound", 1.0)),
+        friction_rate=bool(gcfg.get("friction_rate", False)),
+        blend_time=blend_time(cfg),
+        offset_corners=str(gcfg.get("offset_corners", "patterns")),
     )
     g.extra = {
         "torque_bound": [float(x) for x in tb],
         "torque_rate_bound": [float(x) for x in rb],
     }
-    return g, gcfg, mags
+    return g, gcfg, unc
 
 
 def resolve_auto_gains(
@@ -258,26 +296,27 @@ def resolve_auto_gains(
 ) -> dict[str, Any]:
     """Replace ``"auto"`` in ``[observer] L``, ``[controller] C``, ``[surface] beta`` by numbers.
 
-    The ``[gains]`` table tunes the derivation (``safety`` = 1.5, ``samples`` = 1000,
-    ``min_bound`` = 1 rad/s^3, ``sampling_tolerance`` = 0.01 rad) and may state the
-    uncertainty the design assumes (``mass_uncertainty``, ``inertia_uncertainty``,
-    ``payload`` [kg]); by default these are the magnitudes of the ``[plant]`` perturbation
-    (``max |mass_scale - 1|``, ``relative``, the payload's mass). The disturbance bounds come
-    from ``[[disturbances]]``.
+    The box the gains cover is the ``[uncertainty]`` table (by default what ``[plant]``,
+    ``[[disturbances]]`` and the start say of the true plant); the ``[gains]`` table tunes the
+    derivation (``margin`` = 1.5, ``samples`` = 1000, ``min_bound`` = 1 rad/s^3,
+    ``sampling_tolerance`` = 0.01 rad, ``friction_rate``, ``blend_time``, ``offset_corners``).
+    The other disturbances' bounds come from ``[[disturbances]]``.
 
     Args:
         cfg: the scenario configuration (not modified).
         robot: the nominal model.
         trajectory: the desired trajectory.
         duration: run length [s].
-        q0: initial positions [rad] (their offset from the trajectory sets beta).
+        q0: initial positions [rad] (their offset from the trajectory is the box's default
+            start offset, which sets beta and the start blend's bounds).
         disturbances: the resolved ``[[disturbances]]`` tables.
         control_period: the period the gains are for [s]; given, the gains must be valid at
             it: their :func:`~supertwist.control.gains.derivation.sampling_error` within
             ``sampling_tolerance``.
 
     Returns:
-        A copy of ``cfg`` with numbers in place of ``"auto"`` and ``[gains] derived`` filled.
+        A copy of ``cfg`` with numbers in place of ``"auto"``, ``[gains] derived`` filled and
+        the ``[uncertainty]`` table resolved.
 
     Raises:
         ConfigError: the derived gains are not valid at ``control_period`` (the message names
@@ -299,19 +338,18 @@ def resolve_auto_gains(
             tab[k] = rule(k, {x: v for x, v in tab.items() if x not in keys and x != "type"},
                           ctx)  # fmt: skip
         out[table] = tab
-    g, gcfg, mags = ctx.bounds
+    g, gcfg, unc = ctx.bounds
     if _is_auto(cfg.get("surface", {}).get("beta")):
         g.beta = float(out["surface"]["beta"])
     tol = float(gcfg.get("sampling_tolerance", SAMPLING_TOLERANCE))
     if control_period is not None:
         _check_period(out.get("observer", {}), out.get("controller", {}), g,
                       float(control_period), tol, robot)  # fmt: skip
-    gcfg.update(
-        {"safety": g.safety, "samples": g.samples, "min_bound": float(gcfg.get("min_bound", 1.0)),
-         **mags}
-    )  # fmt: skip
+    gcfg.update({"margin": g.margin, "samples": g.samples,
+                 "min_bound": float(gcfg.get("min_bound", 1.0))})  # fmt: skip
     gcfg["derived"] = g.to_config()
     out["gains"] = gcfg
+    out["uncertainty"] = resolved_table(unc, cfg)
     return out
 
 
@@ -355,6 +393,7 @@ def _check_period(
 
 def _gains_table(cfg: Mapping[str, Any]) -> dict[str, Any]:
     """A copy of the ``[gains]`` table, checked, without the previous ``derived``."""
+    check_moved_keys(cfg.get("gains"))
     gcfg = dict(GAINS_SPEC.check_table(dict(cfg.get("gains", {})), "gains"))
     gcfg.pop("derived", None)
     return {k: v for k, v in gcfg.items() if v is not None}

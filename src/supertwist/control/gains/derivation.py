@@ -16,46 +16,49 @@ inverse dynamics), so
 
     d(t) = M0^-1(qd) [ID0(qd, vd, ad) - ID(qd, vd, ad) + tau_d(t)]
 
-Inverse dynamics is affine in each link's mass (center of mass and rotational inertia about it
-held, which is how :func:`supertwist.uncertainty.perturb` scales masses), in each link's
-rotational inertia factor and in a point payload's mass. With the per-link regressor columns
-``Y_i = ID(mass of link i doubled) - ID0`` (and ``R_i`` for the rotational inertia, ``P`` for a
-1 kg payload at the tool), the true plant inside the uncertainty set is
+Inverse dynamics is affine in each uncertain parameter of the box
+(:class:`Uncertainty`): each link's mass factor (center of mass and rotational inertia about it
+held, which is how :func:`supertwist.uncertainty.perturb` scales masses), each link's
+rotational inertia factor, a point payload's mass, each joint's rotor inertia (armature:
+``ID += a_j qdd_j``), and the friction torques ``-b_k v_k - c_k tanh(v_k / v_smooth)`` are
+affine in ``b_k`` and ``c_k``. With each parameter ``x_c`` in a range ``[lo_c, hi_c]`` about the
+nominal model and its column ``D_c = d d / d x_c`` (:mod:`.box`), every plant in the box has
+``d = sum_c x_c D_c + M0^-1 tau_d``, so the worst case over the box is exact, per joint j and
+time t, and attained at a corner (:func:`.box.envelope`):
 
 .. code-block:: text
 
-    ID = ID0 + sum_i (s_i - 1) Y_i + sum_i (r_i - 1) R_i + m_p P,
-    |s_i - 1| <= mass_uncertainty,  |r_i - 1| <= inertia_uncertainty,  0 <= m_p <= payload
-
-so the worst case over that box is a sum of absolute values, per joint j and time t:
-
-.. code-block:: text
-
-    |d_j(t)|  <= sum_i eps_m |(M0^-1 Y_i)_j| + sum_i eps_I |(M0^-1 R_i)_j| + m_p |(M0^-1 P)_j|
+    |d_j(t)|  <= max(sum_c max(lo_c D_cj, hi_c D_cj), -sum_c min(lo_c D_cj, hi_c D_cj))
                  + sum_k |M0^-1|_jk tau_max_k
     |d_j'(t)| <= the same with each column replaced by its time derivative, and the last term by
                  sum_k |d/dt M0^-1|_jk tau_max_k + |M0^-1|_jk taudot_max_k
 
-(time derivatives by central differences along the trajectory, which is smooth).
+(time derivatives by central differences along the trajectory, which is smooth; with
+symmetric ranges ``lo_c = -hi_c`` the first term is ``sum_c hi_c |D_cj|``). The friction
+columns enter ``|d'|`` only with ``friction_rate`` (their derivative, ``c / v_smooth |a|`` at a
+speed reversal, is a short spike that a fixed gain covering it pays for over the whole run).
 
 The control acts through the true plant: ``tau = M0 u + ...`` gives ``q'' = M^-1 M0 u + ...``,
 so the super-twisting term and the observer's compensation reach the arm scaled by the
-eigenvalues of ``M^-1 M0``. Each column's inertia change ``dM_c`` is positive semi-definite, so
-the heaviest plant of the box (every magnitude at its maximum) has the smallest of them, exactly:
+eigenvalues of ``M^-1 M0``. Each model column's inertia change ``dM_c`` is positive
+semi-definite, so the heaviest plant of the box (every model parameter at ``hi_c``) has the
+smallest of them, exactly:
 
 .. code-block:: text
 
-    b_min = 1 / (1 + max_t lambda_max(M0^-1 sum_c mag_c dM_c))
+    b_min = 1 / (1 + max_t lambda_max(M0^-1 sum_c hi_c dM_c))
 
 and, as Levant's gain conditions under a control-gain uncertainty ``[b_min, b_max]`` ask, the
-bounds are divided by it. The bounds are exact for the box on the trajectory; the transient
-before the arm reaches it, the centre-of-mass shifts of a ``relative`` perturbation and the
-discretisation are what the safety factor covers:
+bounds are divided by it. When the controller blends its reference from the measured start
+over ``blend_time`` (:mod:`supertwist.control.reference`), the bounds are also taken along the
+blended reference from each corner of the declared start offset (:mod:`.bounds`): the
+reaching phase. The margin covers what the bounds leave out: the centre-of-mass shifts of a
+``relative`` perturbation and the discretisation:
 
 .. code-block:: text
 
-    C_j = max(safety * max_t |d_j'(t)| / b_min, min_bound)     (per joint)
-    L   = max(safety * max_j max_t |d_j'(t)| / b_min, min_bound) (one for all joints)
+    C_j = max(margin * max_t |d_j'(t)| / b_min, min_bound)     (per joint)
+    L   = max(margin * max_j max_t |d_j'(t)| / b_min, min_bound) (one for all joints)
 
 The surface constant ``beta`` comes from the trajectory's speed scale: on the surface ``s = 0``
 the error obeys ``e' = -(beta |e|)^(q/p) sign(e)`` and reaches 0 from ``e_ref`` in
@@ -75,14 +78,17 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pinocchio as pin
 
 from ...errors import ConfigError
+from .bounds import blend_phases, phase_bounds, worst_over_phases
+from .bounds import offset_corners as bounds_offset_corners
+from .box import Column, box_columns, corner, friction_columns, sample_columns
 
 if TYPE_CHECKING:
     from ...robot import Robot
 
 __all__ = [
+    "MARGIN",
     "SAMPLING_TOLERANCE",
     "DerivedGains",
     "SampleFn",
@@ -92,7 +98,11 @@ __all__ = [
     "largest_period",
     "sampling_error",
     "surface_beta",
+    "torque_over_box",
 ]
+
+#: the default of ``[gains] margin``: the factor on the derived bounds
+MARGIN = 1.5
 
 #: the default of ``[gains] sampling_tolerance``: the largest sampling error estimate
 #: (:func:`sampling_error`) that ``"auto"`` gains accept [rad]
@@ -104,7 +114,10 @@ SampleFn = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]
 
 @dataclass(frozen=True)
 class Uncertainty:
-    """What the designer knows about the true plant and the disturbance.
+    """What the designer knows about the true plant and the disturbance: the box.
+
+    The ranges are about the nominal model (the robot the controller uses); a range given
+    overrides the symmetric magnitude of the same quantity.
 
     Attributes:
         mass_uncertainty: each link's mass lies in ``[1 - eps, 1 + eps]`` times nominal (>= 0).
@@ -113,6 +126,16 @@ class Uncertainty:
         payload: a point mass in ``[0, payload]`` [kg] at the tool frame may be attached.
         torque_bound: ``|tau_d_j| <= torque_bound_j`` [N m], shape (n,).
         torque_rate_bound: ``|tau_d_j'| <= torque_rate_bound_j`` [N m/s], shape (n,).
+        mass_range: each link's mass factor in ``[lo, hi]`` (``lo <= 1 <= hi``, lo > 0).
+        inertia_range: each link's rotational-inertia factor in ``[lo, hi]``.
+        payload_range: the payload's mass in ``[lo, hi]`` [kg].
+        armature: each joint's rotor inertia in ``[lo, hi]`` [kg m^2], shape (n, 2) (None:
+            the nominal model's, exactly).
+        viscous: each joint's viscous friction in ``[0, viscous_k]`` [N m s/rad], shape (n,).
+        coulomb: each joint's Coulomb friction in ``[0, coulomb_k]`` [N m], shape (n,).
+        v_smooth: the Coulomb friction's ``tanh(v / v_smooth)`` speed scale [rad/s], > 0.
+        q0_offset: the largest start offset ``|q0 - qd(0)|`` per joint [rad], shape (n,)
+            (the reaching phase, with a reference blend).
     """
 
     mass_uncertainty: float = 0.0
@@ -120,12 +143,58 @@ class Uncertainty:
     payload: float = 0.0
     torque_bound: np.ndarray | None = None
     torque_rate_bound: np.ndarray | None = None
+    mass_range: tuple[float, float] | None = None
+    inertia_range: tuple[float, float] | None = None
+    payload_range: tuple[float, float] | None = None
+    armature: np.ndarray | None = None
+    viscous: np.ndarray | None = None
+    coulomb: np.ndarray | None = None
+    v_smooth: float = 1e-2
+    q0_offset: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         for name in ("mass_uncertainty", "inertia_uncertainty", "payload"):
             val = getattr(self, name)
             if not (np.isfinite(val) and val >= 0):
-                raise ConfigError(f"gains: {name} must be finite and >= 0, got {val}")
+                raise ConfigError(f"uncertainty: {name} must be finite and >= 0, got {val}")
+        for name, one in (("mass_range", True), ("inertia_range", True), ("payload_range", False)):
+            r = getattr(self, name)
+            if r is None:
+                continue
+            lo, hi = (float(x) for x in r)
+            ok = np.isfinite([lo, hi]).all() and lo <= hi and (lo > 0 and lo <= 1 <= hi if one
+                                                                  else lo >= 0)  # fmt: skip
+            if not ok:
+                need = "0 < lo <= 1 <= hi" if one else "0 <= lo <= hi"
+                raise ConfigError(f"uncertainty: {name} must be [lo, hi] with {need}, got {r}")
+        if not (np.isfinite(self.v_smooth) and self.v_smooth > 0):
+            raise ConfigError(f"uncertainty: v_smooth must be > 0 [rad/s], got {self.v_smooth}")
+
+    def ranges(self) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
+        """``(mass, inertia, payload)`` ranges, from the range or the symmetric magnitude."""
+        m = self.mass_range or (1.0 - self.mass_uncertainty, 1.0 + self.mass_uncertainty)
+        i = self.inertia_range or (1.0 - self.inertia_uncertainty, 1.0 + self.inertia_uncertainty)
+        p = self.payload_range or (0.0, self.payload)
+        return (float(m[0]), float(m[1])), (float(i[0]), float(i[1])), (float(p[0]), float(p[1]))
+
+    def columns(self, robot: Robot) -> list[Column]:
+        """The box's columns (:mod:`.box`): model columns, then friction columns."""
+        n = robot.dof
+        m, i, p = self.ranges()
+        arm = None if self.armature is None else np.asarray(self.armature, dtype=float)
+        cols = box_columns(robot, m, i, p, arm)
+        zero = np.zeros(n)
+        vis = zero if self.viscous is None else np.broadcast_to(self.viscous, (n,))
+        cou = zero if self.coulomb is None else np.broadcast_to(self.coulomb, (n,))
+        return cols + friction_columns(np.asarray(vis, float), np.asarray(cou, float))
+
+    def disturbance(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """``(torque_bound, torque_rate_bound)`` as arrays (n,) (zeros when absent)."""
+        tb, rb = self.torque_bound, self.torque_rate_bound
+        return (
+            np.zeros(n) if tb is None else np.broadcast_to(np.asarray(tb, float), (n,)),
+            np.zeros(n) if rb is None else np.broadcast_to(np.asarray(rb, float), (n,)),
+        )
 
 
 @dataclass
@@ -136,14 +205,16 @@ class DerivedGains:
         C: STC bound per joint [rad/s^3] (gains ``k1 = 1.5 sqrt(C)``, ``k2 = 1.1 C``).
         L: observer bound [rad/s^3] (one for all joints: the observer's gains are scalars).
         beta: surface constant [rad^(p/q - 1) s^(-p/q)] (None when not asked for).
-        d_max: bound on |d| along the trajectory, per joint [rad/s^2].
-        d_dot_max: bound on |d'| along the trajectory, per joint [rad/s^3].
+        d_max: bound on |d| over the box along the references, per joint [rad/s^2].
+        d_dot_max: bound on |d'| over the box along the references, per joint [rad/s^3].
         minv_norm_max: max over the samples of the spectral norm ||M0^-1|| [1/(kg m^2)].
         input_gain_min: b_min, the smallest eigenvalue of M^-1 M0 over the samples and the
             uncertainty box: the plant's response to a commanded acceleration is scaled by
             M^-1 M0, so the STC and the observer see their gains shrink by up to this factor.
-        safety: the safety factor used.
+        margin: the factor on the bounds.
         samples: number of trajectory samples.
+        corners: where each joint's bound binds: for ``"d"`` and ``"d_dot"`` one record per
+            joint (phase, time [s], start offset of a blend, the box's corner).
     """
 
     C: np.ndarray
@@ -152,10 +223,16 @@ class DerivedGains:
     d_dot_max: np.ndarray
     minv_norm_max: float
     input_gain_min: float
-    safety: float
+    margin: float
     samples: int
     beta: float | None = None
     extra: dict[str, Any] = field(default_factory=dict)
+    corners: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def safety(self) -> float:
+        """The margin under its former name."""
+        return self.margin
 
     def to_config(self) -> dict[str, Any]:
         """The ``[gains.derived]`` table written to a resolved scenario (informational)."""
@@ -173,45 +250,40 @@ class DerivedGains:
         return out
 
 
-def _model_with(model: pin.Model, joint: int, mass: float = 1.0, inertia: float = 1.0) -> pin.Model:
-    m = pin.Model(model)
-    Y = m.inertias[joint]
-    m.inertias[joint] = pin.Inertia(Y.mass * mass, Y.lever.copy(), Y.inertia * inertia)
-    return m
-
-
-def _with_payload(robot: Robot, mass: float) -> pin.Model:
-    m = pin.Model(robot.model)
-    frame = m.frames[m.getFrameId(robot.tool_frame)]
-    m.inertias[frame.parentJoint] += pin.Inertia(
-        mass, frame.placement.translation.copy(), np.zeros((3, 3))
-    )
-    return m
-
-
 def derive_gains(
     robot: Robot,
     trajectory: SampleFn | Any,
     duration: float,
     uncertainty: Uncertainty,
     *,
-    safety: float = 1.5,
+    margin: float | None = None,
     samples: int = 1000,
     min_bound: float = 1.0,
+    friction_rate: bool = False,
+    blend_time: float = 0.0,
+    offset_corners: str = "patterns",
+    safety: float | None = None,
 ) -> DerivedGains:
-    """Bounds of the lumped disturbance along a trajectory, and the gains C and L from them.
+    """Bounds of the lumped disturbance over the box, and the gains C and L from them.
 
     See the module docstring for the derivation.
 
     Args:
-        robot: the nominal model M0, C0, G0 (what the controller and the observer use).
+        robot: the nominal model M0, C0, G0 (what the controller and the observer use),
+            with its nominal rotor inertia.
         trajectory: a :class:`~supertwist.sim.trajectories.Trajectory` (anything with
             ``sample(ts) -> (Q, V, A)``) or such a function.
         duration: time span to sample [s], > 0.
-        uncertainty: the known perturbation magnitudes and disturbance bounds.
-        safety: factor on the bounds (>= 1).
+        uncertainty: the box: parameter ranges and disturbance bounds.
+        margin: factor on the bounds (>= 1; default :data:`MARGIN`).
         samples: number of sample times on ``[0, duration]`` (>= 10).
         min_bound: floor of C and L [rad/s^3], > 0 (a perfectly known plant still needs gains).
+        friction_rate: count the friction's derivative in ``|d'|`` (it is always in ``|d|``).
+        blend_time: the controller's reference blend from the measured start [s]; > 0 adds
+            the blends from the corners of ``uncertainty.q0_offset`` (a function, not a
+            trajectory, has no blend).
+        offset_corners: ``"patterns"`` or ``"all"`` (:func:`.bounds.offset_corners`).
+        safety: the former name of ``margin`` (used when ``margin`` is not given).
 
     Returns:
         The :class:`DerivedGains`.
@@ -219,31 +291,30 @@ def derive_gains(
     Raises:
         ConfigError: invalid arguments.
     """
-    _check_arguments(duration, safety, samples, min_bound)
+    margin = float(MARGIN if margin is None and safety is None else
+                   (margin if margin is not None else safety))  # fmt: skip
+    _check_arguments(duration, margin, samples, min_bound)
     sample: SampleFn = trajectory.sample if hasattr(trajectory, "sample") else trajectory
     n = robot.dof
-    u = uncertainty
-    tau_max = np.zeros(n) if u.torque_bound is None else np.broadcast_to(u.torque_bound, (n,))
-    rate_max = (
-        np.zeros(n) if u.torque_rate_bound is None else np.broadcast_to(u.torque_rate_bound, (n,))
-    )
-    ts = np.linspace(0.0, float(duration), samples)
-    Q, V, A = sample(ts)
-    columns = _uncertainty_columns(robot, u)
-    mags = np.array([c for c, _ in columns])
-    D, Minv, growth = _sample_columns(robot, columns, Q, V, A, samples)
-    h = ts[1] - ts[0]
-    dD = np.gradient(D, h, axis=0)
-    dMinv = np.gradient(Minv, h, axis=0)
-    absM = np.abs(Minv)
-    d_bound = np.einsum("c,kcj->kj", mags, np.abs(D)) + absM @ tau_max
-    dd_bound = np.einsum("c,kcj->kj", mags, np.abs(dD)) + np.abs(dMinv) @ tau_max + absM @ rate_max
-    d_max = d_bound.max(axis=0)
-    d_dot_max = dd_bound.max(axis=0)
-    b_min = 1.0 / (1.0 + float(growth.max()))
-    C = np.maximum(safety * d_dot_max / b_min, min_bound)
-    L = float(max(safety * float(d_dot_max.max()) / b_min, min_bound))
-    minv_norm = float(max(np.linalg.norm(Minv[k], 2) for k in range(0, samples, 10)))
+    tau_max, rate_max = uncertainty.disturbance(n)
+    cols = uncertainty.columns(robot)
+    kw = {"v_smooth": uncertainty.v_smooth, "tau_max": tau_max, "rate_max": rate_max,
+          "friction_rate": bool(friction_rate)}  # fmt: skip
+    phases = [phase_bounds(robot, cols, sample, np.linspace(0.0, float(duration), samples),
+                           **kw)]  # fmt: skip
+    T = min(float(blend_time), float(duration))
+    off = uncertainty.q0_offset
+    if T > 0 and off is not None and np.any(np.asarray(off) > 0) and hasattr(trajectory, "sample"):
+        offsets = bounds_offset_corners(np.broadcast_to(off, (n,)), offset_corners)
+        phases += blend_phases(robot, cols, trajectory, offsets, T,
+                               int(np.ceil(samples * T / float(duration))), **kw)  # fmt: skip
+    worst = worst_over_phases(phases, cols, robot.armature)
+    d_max, d_dot_max = worst["d_max"], worst["d_dot_max"]
+    b_min = 1.0 / (1.0 + max(float(ph.growth.max()) for ph in phases))
+    C = np.maximum(margin * d_dot_max / b_min, min_bound)
+    L = float(max(margin * float(d_dot_max.max()) / b_min, min_bound))
+    minv = phases[0].minv
+    minv_norm = float(max(np.linalg.norm(minv[k], 2) for k in range(0, samples, 10)))
     return DerivedGains(
         C=C,
         L=L,
@@ -251,80 +322,22 @@ def derive_gains(
         d_dot_max=d_dot_max,
         minv_norm_max=minv_norm,
         input_gain_min=b_min,
-        safety=float(safety),
+        margin=margin,
         samples=samples,
+        corners=worst["corners"],
     )
 
 
-def _check_arguments(duration: float, safety: float, samples: int, min_bound: float) -> None:
+def _check_arguments(duration: float, margin: float, samples: int, min_bound: float) -> None:
     """ConfigError for an invalid argument of :func:`derive_gains`."""
     if not (np.isfinite(duration) and duration > 0):
         raise ConfigError(f"gains: duration must be > 0 [s], got {duration}")
-    if not (np.isfinite(safety) and safety >= 1):
-        raise ConfigError(f"gains: safety factor must be >= 1, got {safety}")
+    if not (np.isfinite(margin) and margin >= 1):
+        raise ConfigError(f"gains: margin must be >= 1, got {margin}")
     if isinstance(samples, bool) or not isinstance(samples, int) or samples < 10:
         raise ConfigError(f"gains: samples must be an integer >= 10, got {samples!r}")
     if not (np.isfinite(min_bound) and min_bound > 0):
         raise ConfigError(f"gains: min_bound must be > 0 [rad/s^3], got {min_bound}")
-
-
-def _uncertainty_columns(robot: Robot, u: Uncertainty) -> list[tuple[float, pin.Model]]:
-    """The columns of the uncertainty: (magnitude, model); ID(model) - ID0 is the regressor."""
-    n = robot.dof
-    columns: list[tuple[float, pin.Model]] = []
-    if u.mass_uncertainty > 0:
-        columns += [
-            (u.mass_uncertainty, _model_with(robot.model, j, mass=2.0)) for j in range(1, n + 1)
-        ]
-    if u.inertia_uncertainty > 0:
-        columns += [
-            (u.inertia_uncertainty, _model_with(robot.model, j, inertia=2.0))
-            for j in range(1, n + 1)
-        ]
-    if u.payload > 0:
-        columns.append((u.payload, _with_payload(robot, 1.0)))
-    return columns
-
-
-def _sample_columns(
-    robot: Robot,
-    columns: list[tuple[float, pin.Model]],
-    Q: np.ndarray,
-    V: np.ndarray,
-    A: np.ndarray,
-    samples: int,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """The regressor columns, M0^-1 and the input-gain growth at each trajectory sample.
-
-    Returns:
-        ``(D, Minv, growth)``: ``D[k, c, j] = (M0^-1 Y_c)_j`` at sample k, ``Minv[k] = M0^-1``
-        and ``growth[k] = lambda_max(M0^-1 dM)`` of the heaviest plant in the box.
-    """
-    n = robot.dof
-    m0 = robot.model
-    d0 = m0.createData()
-    datas = [m.createData() for _, m in columns]
-    D = np.zeros((samples, len(columns), n))
-    Minv = np.zeros((samples, n, n))
-    growth = np.zeros(samples)
-    for k in range(samples):
-        qp = robot.pinocchio_configuration(Q[k])
-        tau0 = pin.rnea(m0, d0, qp, V[k], A[k])
-        mi = pin.computeMinverse(m0, d0, qp)
-        mi = np.triu(mi) + np.triu(mi, 1).T
-        Minv[k] = mi
-        M0 = pin.crba(m0, d0, qp)
-        M0 = np.triu(M0) + np.triu(M0, 1).T
-        dM = np.zeros((n, n))
-        for c, ((mag, m), dc) in enumerate(zip(columns, datas, strict=True)):
-            D[k, c] = mi @ (pin.rnea(m, dc, qp, V[k], A[k]) - tau0)
-            Mc = pin.crba(m, dc, qp)
-            dM += mag * (np.triu(Mc) + np.triu(Mc, 1).T - M0)
-        if columns:
-            Lc = np.linalg.cholesky(M0)
-            X = np.linalg.solve(Lc, np.linalg.solve(Lc, dM).T)  # Lc^-1 dM Lc^-T
-            growth[k] = max(float(np.linalg.eigvalsh(0.5 * (X + X.T)).max()), 0.0)
-    return D, Minv, growth
 
 
 def surface_beta(
@@ -391,21 +404,41 @@ def box_torque(
 ) -> np.ndarray:
     """The largest ``|tau|`` the trajectory needs over the uncertainty box, per sample [N m].
 
-    ``|ID0| + sum_c mag_c |ID_c - ID0| + torque_bound``: inverse dynamics is affine in each
-    column's magnitude (module docstring), so this is the exact worst case over the box of the
-    plant's torque along ``(Q, V, A)``, with the disturbance at its bound.
+    :func:`torque_over_box`'s bound alone.
+    """
+    return torque_over_box(robot, uncertainty, Q, V, A)[0]
+
+
+def torque_over_box(
+    robot: Robot, uncertainty: Uncertainty, Q: np.ndarray, V: np.ndarray, A: np.ndarray
+) -> tuple[np.ndarray, list[dict[str, Any]]]:
+    """The largest ``|tau|`` along ``(Q, V, A)`` over the box, and the corner per joint.
+
+    The torque the plant needs is ``ID0 + sum_c x_c T_c - tau_d``, affine in the box's
+    parameters (``T_c = ID_c - ID0`` for a model column, ``v_k e_k`` and
+    ``tanh(v_k / v_smooth) e_k`` for the friction), so its worst case is exact:
+    ``max(ID0 + sum_c max(lo T, hi T), -ID0 - sum_c min(lo T, hi T)) + torque_bound``.
+
+    Returns:
+        ``(worst, corners)``: (N, n) [N m], and per joint the sample's time index and the
+        box's corner where the largest value over the samples is reached.
     """
     n = robot.dof
-    m0, d0 = robot.model, robot.model.createData()
-    columns = [(mag, m, m.createData()) for mag, m in _uncertainty_columns(robot, uncertainty)]
-    tb = uncertainty.torque_bound
-    tau_max = np.zeros(n) if tb is None else np.broadcast_to(np.asarray(tb, dtype=float), (n,))
-    out = np.zeros((Q.shape[0], n))
-    for k in range(Q.shape[0]):
-        qp = robot.pinocchio_configuration(Q[k])
-        tau0 = pin.rnea(m0, d0, qp, V[k], A[k])
-        worst = np.abs(tau0) + tau_max
-        for mag, m, d in columns:
-            worst += mag * np.abs(pin.rnea(m, d, qp, V[k], A[k]) - tau0)
-        out[k] = worst
-    return out
+    cols = uncertainty.columns(robot)
+    Q, V, A = (np.ascontiguousarray(x, dtype=float) for x in (Q, V, A))
+    T, _, _, tau0 = sample_columns(robot, cols, Q, V, A, uncertainty.v_smooth, torque=True)
+    tau_max, _ = uncertainty.disturbance(n)
+    if cols:
+        lo = np.array([c.lo for c in cols])[None, :, None]
+        hi = np.array([c.hi for c in cols])[None, :, None]
+        up = tau0 + np.maximum(lo * T, hi * T).sum(axis=1)
+        down = -tau0 - np.minimum(lo * T, hi * T).sum(axis=1)
+    else:
+        up, down = tau0, -tau0
+    worst = np.maximum(up, down) + tau_max
+    corners = []
+    for j in range(n):
+        k = int(np.argmax(worst[:, j]))
+        box = corner(T[k, :, j], cols, bool(up[k, j] >= down[k, j]), n, robot.armature)
+        corners.append({"sample": k, "box": box})
+    return worst, corners
