@@ -59,12 +59,15 @@ def controller_spec(name: str) -> Spec | None:
 def make_controller(name: str, robot: Robot, dt: float, config: dict[str, Any]) -> Controller:
     """Build the controller ``name`` for ``robot`` at period ``dt`` from scenario tables.
 
-    The ``[sensor]`` table's ``noise_std`` and ``resolution`` go into the controller's health
-    checks (its innovation threshold and the stale-sample test), read at ``reset``.
+    The encoder's ``noise_std`` and ``resolution`` go into the controller's health checks (its
+    innovation threshold and the stale-sample test), read at ``reset``: those the
+    ``[uncertainty]`` table declares (what the controller is told), else the ``[sensor]``'s.
     """
     ctrl = CONTROLLERS.get(name)(robot, dt, config)
     health = getattr(ctrl, "health_config", None)
-    sensor = config.get("sensor", {})
+    told = config.get("uncertainty") or {}
+    sensor = dict(config.get("sensor") or {})
+    sensor.update({k: told[k] for k in ("noise_std", "resolution") if told.get(k) is not None})
     if health is not None and isinstance(sensor, dict):
         ctrl.health_config = dataclasses.replace(  # type: ignore[attr-defined]
             health,
