@@ -78,6 +78,9 @@ def _register_sweep(sub: Any) -> None:
                    help="override a scenario key before the draws (repeatable)")  # fmt: skip
     s.add_argument("--no-figures", action="store_true", help="skip the figures")
     s.add_argument("--quiet", action="store_true", help="no progress bar")
+    s.add_argument("--derive-gains", action="store_true",
+                   help="derive the scenario's 'auto' gains for the box the --vary ranges "
+                   "span (default: keep its own design)")  # fmt: skip
     common(s, "number of draws (default 100)")
     s.set_defaults(func=_cmd_sweep, draws=100)
     common(sub.choices["compare"], "robust mode: rank over N sweep draws (default: one run)")
@@ -93,6 +96,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         overrides=args.set, scheduler=args.scheduler, workers=args.workers, chunk=args.chunk,
         figures=not args.no_figures, progress=not getattr(args, "quiet", False),
         scheduler_timeout=args.scheduler_timeout,
+        derive_gains=bool(getattr(args, "derive_gains", False)),
     )  # fmt: skip
     print((res.directory / "summary.md").read_text())
     print(f"computed {res.computed} runs in {res.wall_time_s:.1f} s; wrote "

@@ -20,11 +20,14 @@ from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np
+import tomli_w
 
 from ..control.registry import CONTROLLERS
 from ..errors import ConfigError, SupertwistError
 from ..run import prepare_output
 from ..scenarios.build import Scenario, build_scenario, load_scenario
+from ..scenarios.config import load_config
+from .box import derive_base, symbolic_start
 from .draws import Draw, VarySpec, draw_config, make_draw, parse_vary
 from .execute import SCHEDULER_TIMEOUT, check_scheduler, chunked, cluster_client, run_tasks
 from .store import (
@@ -90,12 +93,29 @@ def check_names(names: Sequence[str]) -> list[str]:
     return names
 
 
-def _base(scenario: str | Path, overrides: Any) -> tuple[Scenario, dict[str, Any], str, str]:
-    """The nominal scenario, its resolved configuration (as read back from TOML) and label."""
-    sc = load_scenario(scenario, overrides)
-    text = sc.to_toml()
-    base = tomllib.loads(text)
-    return sc, base, text, str(scenario)
+def _base(
+    scenario: str | Path, overrides: Any, specs: list[VarySpec], derive: bool
+) -> tuple[Scenario, dict[str, Any], str, str, dict[str, Any]]:
+    """The base: the nominal scenario, its resolved configuration, label and gains record.
+
+    The configuration is as read back from TOML; the record is ``sweep.json``'s ``gains``.
+    With ``derive``, the ``"auto"`` gains are derived for the box the draws span
+    (:func:`.box.derive_base`); with ``initial.q0_offset`` varied, the start stays symbolic
+    (:func:`.box.symbolic_start`).
+    """
+    record: dict[str, Any] = {"derive": False}
+    if derive:
+        sc, record = derive_base(scenario, overrides, specs)
+    else:
+        sc = load_scenario(scenario, overrides)
+    base = tomllib.loads(sc.to_toml())
+    raw, _ = load_config(scenario, overrides)
+    symbolic_start(base, raw, specs)
+    text = tomli_w.dumps(base)
+    for key, table in (("C", "controller"), ("L", "observer"), ("beta", "surface")):
+        if key in base.get(table, {}):
+            record[key] = base[table][key]
+    return sc, base, text, str(scenario), record
 
 
 def _draws(
@@ -153,6 +173,7 @@ def sweep(
     progress: bool = True,
     stream: TextIO | None = None,
     scheduler_timeout: float = SCHEDULER_TIMEOUT,
+    derive_gains: bool = False,
 ) -> SweepResult:
     """Run ``controllers`` on ``draws`` random plants of ``scenario``; table, summary, figures.
 
@@ -172,6 +193,9 @@ def sweep(
         progress: a tqdm bar on ``stream``.
         stream: where the bar and messages go (default stderr).
         scheduler_timeout: deadline to connect to ``scheduler`` and for its first worker [s].
+        derive_gains: derive the scenario's ``"auto"`` gains for the box the ``vary`` ranges
+            span (:mod:`.box`) instead of keeping its own design; recorded in ``sweep.json``
+            (``gains``).
 
     Returns:
         The :class:`SweepResult`.
@@ -184,7 +208,7 @@ def sweep(
     t0 = time.perf_counter()
     scheduler = _check_args(draws, seed, workers, chunk, scheduler, scheduler_timeout)
     specs = parse_vary(vary)
-    sc, base, text, label = _base(scenario, overrides)
+    sc, base, text, label, gains = _base(scenario, overrides, specs, bool(derive_gains))
     names = check_names(list(controllers or [str(base.get("controller_type", "ntstc"))]))
     n = sc.robot.dof
     all_draws = _draws(base, specs, seed, int(draws), n, label)
@@ -197,6 +221,7 @@ def sweep(
         "controllers": names,
         "seed": int(seed),
         "overrides": overrides if isinstance(overrides, list) else [],
+        "gains": gains,
         **ident,
     }
     value_cols = sorted({c for dr in all_draws for c in dr.values}, key=_column_order(specs, n))

@@ -122,7 +122,7 @@ def summarize(
         directory: the sweep's directory (for the reproduction commands).
         base: the resolved base configuration.
     """
-    n_joints = len(base.get("initial", {}).get("q0", []))
+    n_joints = len(base.get("initial", {}).get("v0", []))  # (q0 may be symbolic)
     cols = {c: np.asarray(table.column(c).to_pylist()) for c in _SUMMARY_COLUMNS}
     if "converged_rms" in table.column_names:  # (absent from the parts of earlier releases)
         cols["converged_rms"] = np.asarray(table.column("converged_rms").to_pylist())
@@ -143,6 +143,7 @@ def summarize(
         "seed": manifest["seed"],
         "vary": manifest["vary"],
         "overrides": manifest["overrides"],
+        "gains": manifest.get("gains", {"derive": False}),
         "ranking": rank(per),
         "controllers": per,
     }
@@ -155,12 +156,25 @@ def _fmt(x: float) -> str:
     return "inf" if math.isinf(x) else ("-" if math.isnan(x) else f"{x:.3g}")
 
 
+def _gains_line(gains: dict[str, Any]) -> str:
+    """How the draws' gains were chosen (``sweep.json``'s ``gains``)."""
+    if not gains.get("derive"):
+        return "Gains: the scenario's own design (fixed for every draw)."
+    box = ", ".join(f"{k} = {v}" for k, v in gains.get("uncertainty", {}).items())
+    line = f"Gains: derived for the drawn box ([uncertainty] {box}), fixed for every draw."
+    if gains.get("uncovered"):
+        line += " Not in the box: " + ", ".join(f"`{k}`" for k in gains["uncovered"]) + "."
+    return line
+
+
 def to_markdown(summ: dict[str, Any]) -> str:
     """``summary.md``: the table, the ranking and the worst draws' commands."""
     lines = [
         f"# Sweep of `{summ['scenario']}`: {summ['draws']} draws, seed {summ['seed']}",
         "",
         "Varied: " + (", ".join(f"`{v}`" for v in summ["vary"]) or "nothing") + ".",
+        "",
+        _gains_line(summ.get("gains") or {}),
         "",
         "Converged: every joint within 5e-3 rad of its reference over the second half of the "
         "run (max criterion); rms: the worst joint's rms within 1e-3 rad. Statuses: ok (tracked), "

@@ -139,7 +139,7 @@ def run_item(base: dict[str, Any], label: str, item: WorkItem) -> list[dict[str,
             warnings.simplefilter("ignore", MissingMeshWarning)
             sc = build_scenario(draw_config(base, item.overrides), label, _ROBOTS)
     except Exception as exc:  # an invalid sampled value: every controller's row says so
-        n = len(base.get("initial", {}).get("q0", []))
+        n = len(base.get("initial", {}).get("v0", []))  # (q0 may be symbolic)
         rows = []
         for name in item.controllers:
             row = _empty(n) | head | {"controller": name, "status": "error"}

@@ -126,7 +126,7 @@ class Uncertainty:
         payload: a point mass in ``[0, payload]`` [kg] at the tool frame may be attached.
         torque_bound: ``|tau_d_j| <= torque_bound_j`` [N m], shape (n,).
         torque_rate_bound: ``|tau_d_j'| <= torque_rate_bound_j`` [N m/s], shape (n,).
-        mass_range: each link's mass factor in ``[lo, hi]`` (``lo <= 1 <= hi``, lo > 0).
+        mass_range: each link's mass factor in ``[lo, hi]`` (``0 < lo <= hi``).
         inertia_range: each link's rotational-inertia factor in ``[lo, hi]``.
         payload_range: the payload's mass in ``[lo, hi]`` [kg].
         armature: each joint's rotor inertia in ``[lo, hi]`` [kg m^2], shape (n, 2) (None:
@@ -162,10 +162,10 @@ class Uncertainty:
             if r is None:
                 continue
             lo, hi = (float(x) for x in r)
-            ok = np.isfinite([lo, hi]).all() and lo <= hi and (lo > 0 and lo <= 1 <= hi if one
+            ok = np.isfinite([lo, hi]).all() and lo <= hi and (lo > 0 if one
                                                                   else lo >= 0)  # fmt: skip
             if not ok:
-                need = "0 < lo <= 1 <= hi" if one else "0 <= lo <= hi"
+                need = "0 < lo <= hi" if one else "0 <= lo <= hi"
                 raise ConfigError(f"uncertainty: {name} must be [lo, hi] with {need}, got {r}")
         if not (np.isfinite(self.v_smooth) and self.v_smooth > 0):
             raise ConfigError(f"uncertainty: v_smooth must be > 0 [rad/s], got {self.v_smooth}")

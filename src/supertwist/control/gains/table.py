@@ -40,9 +40,9 @@ _PAIR = Type(
     and v[0] <= v[1],
 )  # fmt: skip
 _FACTOR_PAIR = Type(
-    "[lo, hi] with 0 < lo <= 1 <= hi",
+    "[lo, hi] with 0 < lo <= hi",
     lambda v: isinstance(v, list) and len(v) == 2 and all(num(0, open_lo=True).accept(x)
-                                                          for x in v) and v[0] <= 1 <= v[1],
+                                                          for x in v) and v[0] <= v[1],
 )  # fmt: skip
 _REL = num(0, 1, open_hi=True)
 
