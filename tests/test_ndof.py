@@ -278,7 +278,7 @@ def test_derived_bound_covers_the_true_disturbance_along_the_trajectory() -> Non
         torque_bound=tau_max,
         torque_rate_bound=2.0 * tau_max,
     )
-    g = derive_gains(robot, traj, 3.0, unc, safety=1.0, samples=300)
+    g = derive_gains(robot, traj, 3.0, unc, margin=1.0, samples=300)
     rng = np.random.default_rng(2)
     ts = np.linspace(0, 3, 300)
     Q, V, A = traj.sample(ts)

@@ -69,11 +69,31 @@ def _worst_rms(name, sets):
     return max(st.compute_metrics(r).rms_error)
 
 
-def test_so100_needs_its_safety_factor_for_the_reaching_transient_on_a_mismatched_plant():
-    """docs/robot_stack.md: at safety 1.5 so100-enc16 loses control from its 0.05 rad offset,
-    and tracks when either the offset or the model mismatch is removed."""
-    low = ["gains.safety=1.5"]
+def test_so100_needs_its_margin_for_the_reaching_transient_on_a_mismatched_plant():
+    """docs/robot_stack.md: at margin 1.5 (no blend) so100-enc16 loses control from its 0.05 rad
+    offset, and tracks when either the offset or the model mismatch is removed."""
+    low = ["gains.margin=1.5"]
     with pytest.warns(st.RunawayWarning, match="wrist_roll"):  # (simulate says it, too)
         assert _worst_rms("so100-enc16", low) > 0.1
     assert _worst_rms("so100-enc16", [*low, "initial.q0_offset=[0, 0, 0, 0, 0]"]) < 1e-3
     assert _worst_rms("so100-enc16", [*low, "plant.mass_scale=1.0", "plant.payload=0"]) < 1e-3
+
+
+def test_so100_tracks_at_the_default_margin_with_the_blend_and_its_bounds():
+    """docs/gains.md: the start blend (1 s) with the bounds along it from the offset's corners
+    makes so100-enc16 track from its 0.05 rad offset at the default margin; the blend with the
+    bounds along the trajectory alone does not."""
+    sets = ["gains.margin=1.5", "gains.blend_time=1.0"]
+
+    def run(extra):
+        sc = st.load_scenario("so100-enc16", [*sets, *extra])
+        sc.controller.blend.time = 1.0
+        try:
+            r = st.simulate(sc)
+        except st.SimulationError as exc:
+            r = exc.result  # type: ignore[attr-defined]
+        return max(st.compute_metrics(r).rms_error)
+
+    assert run([]) < 1e-3
+    with pytest.warns(st.RunawayWarning):
+        assert run(["gains.blend_time=0"]) > 0.1

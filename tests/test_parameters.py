@@ -145,7 +145,7 @@ def _schema_types_every_key(table, base, spec):
         ("controller.smc-sign.KK=3", "'K', 'compensation'"),
         ("trajectory.freq=3", "'amplitude', 'frequency', 'offset', 'phase'"),
         ("sensor.noise=3", "'noise_std', 'resolution', 'seed'"),
-        ("gains.saftey=3", "'safety'"),
+        ("gains.margn=3", "'margin'"),
     ],
 )
 def test_every_unknown_key_is_a_usage_error_naming_the_valid_keys(key, valid, tmp_path, capsys):

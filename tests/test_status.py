@@ -101,7 +101,7 @@ def test_the_tolerance_is_stated_in_encoder_counts(tmp_path):
 def test_a_runaway_warns_and_strict_raises():
     """Gains far too small for the panda's 2 kg payload: the arm falls away from its
     reference; simulate says so."""
-    sc = st.load_scenario("panda", ["duration=1.0", "plant.payload=2.0", "gains.payload=0.5"])
+    sc = st.load_scenario("panda", ["duration=1.0", "plant.payload=2.0", "uncertainty.payload=0.5"])
     obs = st.HOSMObserver(sc.robot, 1e-3, L=0.1)
     lim = sc.robot.effort_limits * 0.05
     ctrl = st.NTSTController(sc.robot, 1e-3, obs, C=0.01, compensation=False, effort_limits=lim)
