@@ -16,7 +16,9 @@ the paper's values)::
     [observer]     type = "hosm"  L = 10  gains = "standard"
     [surface]      type = "nonsingular-terminal"  p = 5  q = 3  beta = 2.5
     [controller]   C = 5  compensation = true  saturate = true   (C may be a list, one per joint)
-    [gains]        safety = 2  samples = 1000  mass_uncertainty = ..  payload = ..
+    [gains]        margin = 1.5  samples = 1000  per_joint_observer = false  ...
+    [uncertainty]  mass = 0.2  payload = [0, 0.5]  armature = [0, 0.1]  coulomb = 0.5  ...
+                   (the box "auto" gains cover; docs/gains.md)
 
 ``L = "auto"``, ``C = "auto"`` and ``beta = "auto"`` are derived from the model at build time
 (:mod:`supertwist.control.gains`); the resolved configuration holds the numbers and
