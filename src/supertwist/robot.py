@@ -428,8 +428,7 @@ def load_robot(
             ``$AMENT_PREFIX_PATH`` (:mod:`supertwist.robots.packages`).
         xacro_args: arguments of a xacro file (``<xacro:arg>``), e.g. ``{"prefix": "L_"}``;
             needs the ``xacro`` extra.
-        armature: rotor inertia of the joints [kg m^2] (:meth:`Robot.with_armature`; a URDF
-            has none): a number, one per joint or ``{joint_name: value}``. None: 0.
+        armature: rotor inertia per joint [kg m^2] (:meth:`Robot.with_armature`); None: 0.
 
     Returns:
         The Robot (missing meshes only warn: dynamics do not need them).
@@ -462,20 +461,15 @@ def load_robot(
     ref = reference_angles(full, model, q_ref_full)
     check_mass_matrix(model, src.label)
     resolved, missing = _checked_meshes(src, info, mesh_roots)
-    robot = Robot(
-        model,
-        name=src.entry.name if src.entry is not None else info.name,
-        reference_posture=ref,
-        visual_loader=visual_loader(src, missing, locked_ids, q_ref_full, resolved),
-        tool_frame=plan.tool_frame,
-        locked_joints=plan.locked,
-        lock_reasons=plan.reasons,
-        origin=RobotOrigin(
-            src.entry.name if src.entry is not None else str(src.path or src.label),
-            {k: str(v) for k, v in src.search.found.items()},
-            src.xacro_args,
-        ),
+    name = src.entry.name if src.entry is not None else info.name
+    origin = RobotOrigin(
+        src.entry.name if src.entry is not None else str(src.path or src.label),
+        {k: str(v) for k, v in src.search.found.items()},
+        src.xacro_args,
     )
+    robot = Robot(model, name=name, reference_posture=ref, tool_frame=plan.tool_frame,
+                  visual_loader=visual_loader(src, missing, locked_ids, q_ref_full, resolved),
+                  locked_joints=plan.locked, lock_reasons=plan.reasons, origin=origin)  # fmt: skip
     return robot if armature is None else robot.with_armature(armature)
 
 

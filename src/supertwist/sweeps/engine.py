@@ -183,8 +183,7 @@ def sweep(
         vary: ``KEY=LOW:HIGH`` specifications (:mod:`supertwist.sweeps.draws`).
         controllers: registered names (default: the scenario's ``controller_type``).
         seed: the sweep's seed (>= 0); draw ``i``'s seed derives from it alone.
-        out: output directory (default ``results/sweep-<scenario>``); rerunning into it with
-            the same arguments resumes.
+        out: output directory (default ``results/sweep-<scenario>``; the same call resumes).
         overrides: ``--set`` overrides of the scenario, applied before the gains are derived.
         scheduler: address of an existing Dask scheduler (default: an embedded LocalCluster).
         workers: LocalCluster worker processes (default one per core; 0: inline, no Dask).
@@ -193,16 +192,13 @@ def sweep(
         progress: a tqdm bar on ``stream``.
         stream: where the bar and messages go (default stderr).
         scheduler_timeout: deadline to connect to ``scheduler`` and for its first worker [s].
-        derive_gains: derive the scenario's ``"auto"`` gains for the box the ``vary`` ranges
-            span (:mod:`.box`) instead of keeping its own design; recorded in ``sweep.json``
-            (``gains``).
+        derive_gains: the ``"auto"`` gains for the box ``vary`` spans (:mod:`.box`; sweep.json).
 
     Returns:
         The :class:`SweepResult`.
 
     Raises:
-        ConfigError: bad arguments, ``out`` holds another sweep (its ``sweep.json`` or its
-            parts), or no usable scheduler at ``scheduler``.
+        ConfigError: bad arguments, ``out`` holds another sweep, no usable ``scheduler``.
         SupertwistError: tasks failed (what finished is saved; rerun to resume).
     """
     t0 = time.perf_counter()
