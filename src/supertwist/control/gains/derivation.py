@@ -291,15 +291,15 @@ def derive_gains(
     Raises:
         ConfigError: invalid arguments.
     """
-    margin = float(MARGIN if margin is None and safety is None else
-                   (margin if margin is not None else safety))  # fmt: skip
+    chosen = margin if margin is not None else safety
+    margin = float(MARGIN if chosen is None else chosen)
     _check_arguments(duration, margin, samples, min_bound)
     sample: SampleFn = trajectory.sample if hasattr(trajectory, "sample") else trajectory
     n = robot.dof
     tau_max, rate_max = uncertainty.disturbance(n)
     cols = uncertainty.columns(robot)
-    kw = {"v_smooth": uncertainty.v_smooth, "tau_max": tau_max, "rate_max": rate_max,
-          "friction_rate": bool(friction_rate)}  # fmt: skip
+    kw: dict[str, Any] = {"v_smooth": uncertainty.v_smooth, "tau_max": tau_max,
+                          "rate_max": rate_max, "friction_rate": bool(friction_rate)}  # fmt: skip
     phases = [phase_bounds(robot, cols, sample, np.linspace(0.0, float(duration), samples),
                            **kw)]  # fmt: skip
     T = min(float(blend_time), float(duration))
