@@ -69,7 +69,8 @@ def test_small_gains_fail_the_bounds_and_long_periods_the_sampling_error(tmp_pat
 
 def test_a_payload_beyond_the_effort_limits_fails_the_torque_condition():
     sc = st.load_scenario(
-        "panda", ["uncertainty.payload=30.0", "controller.C=500.0", "observer.L=500.0", "duration=1.0"]
+        "panda",
+        ["uncertainty.payload=30.0", "controller.C=500.0", "observer.L=500.0", "duration=1.0"],
     )
     row = _by_name(check_gains(sc))["torque over the box <= effort limit"]
     assert not row.passed and row.value > row.bound

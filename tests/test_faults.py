@@ -153,7 +153,9 @@ def test_a_payload_beyond_the_design_is_reported_and_an_infeasible_one_warned():
     assert (L["status"][late] != "ok").mean() > 0.9
     with pytest.raises(st.ConfigError, match="largest usable period"):
         st.load_scenario("panda", ["plant.payload=30.0", "duration=0.01"])
-    sc = st.load_scenario("panda", ["plant.payload=30.0", "uncertainty.payload=0.5", "duration=0.01"])
+    sc = st.load_scenario(
+        "panda", ["plant.payload=30.0", "uncertainty.payload=0.5", "duration=0.01"]
+    )
     with pytest.warns(st.FeasibilityWarning, match=r"panda_joint\d needs .* N m .* limit"):
         st.simulate(sc)
 
