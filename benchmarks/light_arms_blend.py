@@ -3,8 +3,8 @@
 Usage: ``.venv/bin/python benchmarks/light_arms_blend.py SCENARIO T [--set KEY=VALUE ...]``.
 Builds the scenario with ``gains.margin=1.5`` and ``blend_time=T`` (the controller's reference
 blend; the bounds follow it from the start offset's corners) and simulates noise seeds 0, 1, 2.
-``--set gains.blend_time=0`` after it keeps the blend but bounds along the trajectory only. Prints the worst-joint rms [rad] and the
-control total variation [N m] of each seed, as JSON.
+``--set gains.blend_time=0`` after it keeps the blend but bounds along the trajectory only.
+Prints the worst-joint rms [rad] and the control total variation [N m] of each seed, as JSON.
 """
 
 from __future__ import annotations
