@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 
 import numpy as np
 import pytest
@@ -78,4 +79,10 @@ def test_a_payload_beyond_the_effort_limits_fails_the_torque_condition():
 
 def test_a_period_too_long_for_auto_gains_is_refused_with_the_largest_period(capsys):
     assert main(["check-gains", "panda", "--set", "control_period=0.01"]) == 2
-    assert "largest usable period is 0.00437 s" in capsys.readouterr().err
+    # the period at which 1.1 max(C, L) dt^2 reaches the 0.01 rad tolerance, for the gains the
+    # scenario derives at its own period
+    cfg = st.load_scenario("panda").config
+    top = max(max(cfg["controller"]["C"]), np.max(cfg["observer"]["L"]))
+    assert f"largest usable period is {math.sqrt(0.01 / (1.1 * top)):.3g} s" in (
+        capsys.readouterr().err
+    )

@@ -19,6 +19,7 @@ import pytest
 
 import supertwist as st
 from supertwist.robots import chain_urdf
+from supertwist.sim.spec import SimSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 FILES = {"README.md": "paper", "docs/robot_stack.md": "panda"}
@@ -110,6 +111,31 @@ def test_readme_blocks_run_and_close_the_loop():
     q_hat = ns["q_hat"]
     np.testing.assert_allclose(q_hat, arm.q, atol=1e-4)  # the observer follows the arm
     assert isinstance(ns["ctrl"], st.NTSTController)  # the "any robot" block ran last
+
+
+def test_readme_any_robot_controller_tracks_a_plant_inside_its_box():
+    """The "build one for any robot" block's controller, on a plant it was not built on (link
+    masses +-20 % alternating, the 0.5 kg payload, a 0.05 rad start offset: the box's corner),
+    tracks its trajectory."""
+    ns, _ = world("paper")
+    run_blocks("README.md", ns)
+    robot, traj, ctrl = ns["robot"], ns["traj"], ns["ctrl"]
+    plant = robot.perturbed(mass_scale=[1.2, 0.8] * 3 + [1.2], payload=0.5)
+    spec = SimSpec(name="readme-any-robot", robot=robot, plant=plant, trajectory=traj,
+                   disturbance=lambda t, q, v: np.zeros(robot.dof), sensor=st.Sensor(),
+                   q0=traj(0.0)[0] + 0.05, v0=np.zeros(robot.dof), duration=3.0,
+                   control_period=1e-3, controller=ctrl)  # fmt: skip
+    r = st.simulate(spec)
+    assert max(st.compute_metrics(r).rms_error) < 1e-4
+    assert ctrl.health.status != "fault"
+
+
+def test_design_controller_refuses_gains_the_period_cannot_carry():
+    robot = st.load_robot("panda")
+    traj = st.Sinusoid(amplitude=0.3, frequency=1.0, offset=robot.reference_posture)
+    box = st.Uncertainty(mass_uncertainty=0.3, payload=2.0)
+    with pytest.raises(st.ConfigError, match="largest usable period"):
+        st.design_controller(robot, 0.02, traj, box, duration=2.0)
 
 
 def test_robot_stack_blocks_run(tmp_path, monkeypatch):

@@ -175,17 +175,14 @@ def build_scenario(
         raise ConfigError(f"{label}: [trajectory] is missing")
     traj = trajectory_from_config(cfg["trajectory"], n)
     q0, v0 = _initial_state(init, traj, robot)
-    dist_cfg = cfg.get("disturbances", [])
-    if isinstance(dist_cfg, dict):
-        dist_cfg = [dist_cfg]
-    dist = disturbance_from_config(dist_cfg, n)
+    dist = disturbance_from_config(_as_list(cfg.get("disturbances", [])), n)
     sensor = Sensor(**cfg.get("sensor", {}))
     duration, dt, sub = _timing(cfg)
     record_every = int(cfg.get("record_every", 1))
     check_memory(int(round(duration / dt)), n, record_every)
     ctype = cfg.get("controller_type", "ntstc")
-    blend = float(cfg.get("blend_time", SCENARIO["blend_time"].default))
-    cfg["blend_time"] = blend  # (the controller's reference blend, which the "auto" gains follow)
+    # the controller's reference blend, which the "auto" gains follow
+    blend = cfg["blend_time"] = float(cfg.get("blend_time", SCENARIO["blend_time"].default))
     if needs_auto(cfg):
         cfg = resolve_auto_gains(
             cfg, robot, traj, duration, q0, [t.to_config() for t in dist.terms], dt
@@ -230,6 +227,11 @@ def build_scenario(
         record_every=record_every,
         plant_config=plant_cfg,
     )
+
+
+def _as_list(terms: Any) -> list[Any]:
+    """``[[disturbances]]``: one table or a list of them."""
+    return [terms] if isinstance(terms, dict) else list(terms)
 
 
 def _nominal_robot(

@@ -380,7 +380,7 @@ def _check_period(
             f"1.1 max(C, L) dt^2 reaches {err[j]:.3g} rad on {robot.joint_names[j]} (C = "
             f"{C[j]:.4g}, L = {L[j]:.4g} rad/s^3), beyond [gains] sampling_tolerance = {tol:g} "
             f"rad. The largest usable period is {h_max:.3g} s: shorten control_period, or "
-            "assume less uncertainty ([gains], [plant], [[disturbances]])"
+            "assume less uncertainty ([uncertainty], [[disturbances]])"
         )
 
 

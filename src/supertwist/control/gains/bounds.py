@@ -116,11 +116,15 @@ def offset_corners(offset: np.ndarray, how: str = "patterns") -> list[np.ndarray
 
 def blend_phases(
     robot: Robot, cols: list[Column], trajectory: Any, offsets: list[np.ndarray], T: float,
-    samples: int, **kw: Any,
+    samples: int, span: float | None = None, **kw: Any,
 ) -> list[Phase]:  # fmt: skip
-    """One phase per start offset: the blended reference from ``qd(0) + offset`` over ``T``."""
+    """One phase per start offset: the blended reference from ``qd(0) + offset`` over ``T``.
+
+    ``span``: the part of the blend sampled [s] (default all of it; a run shorter than the
+    blend samples its own length).
+    """
     qd0 = np.asarray(trajectory.sample(np.zeros(1))[0][0], dtype=float)
-    ts = np.linspace(0.0, T, max(int(samples), 20))
+    ts = np.linspace(0.0, T if span is None else min(float(span), T), max(int(samples), 20))
     out = []
     for o in offsets:
         ref = BlendedReference(trajectory, qd0 + o, T)

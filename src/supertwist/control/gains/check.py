@@ -221,10 +221,11 @@ def _plant_rows(
     """The torque-feasibility condition over the box, along the trajectory and the blends."""
     ts = np.linspace(0.0, float(sc.duration), samples)
     refs: list[tuple[Any, np.ndarray, dict[str, Any]]] = [(sc.trajectory, ts, {})]
-    T = min(blend_time(cfg), float(sc.duration))
+    T = blend_time(cfg)
+    span = min(T, float(sc.duration))  # (a blend longer than the run: its part in the run)
     if T > 0 and box.q0_offset is not None and np.any(box.q0_offset > 0):
         qd0 = sc.trajectory.sample(np.zeros(1))[0][0]
-        tb = np.linspace(0.0, T, max(20, int(np.ceil(samples * T / float(sc.duration)))))
+        tb = np.linspace(0.0, span, max(20, int(np.ceil(samples * span / float(sc.duration)))))
         how = str(cfg["gains"].get("offset_corners", "patterns"))
         for o in offset_corners(box.q0_offset, how):
             refs.append((BlendedReference(sc.trajectory, qd0 + o, T), tb,

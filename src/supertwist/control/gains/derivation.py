@@ -302,12 +302,14 @@ def derive_gains(
                           "rate_max": rate_max, "friction_rate": bool(friction_rate)}  # fmt: skip
     phases = [phase_bounds(robot, cols, sample, np.linspace(0.0, float(duration), samples),
                            **kw)]  # fmt: skip
-    T = min(float(blend_time), float(duration))
+    T = float(blend_time)
+    span = min(T, float(duration))  # (a blend longer than the run: its part in the run)
     off = uncertainty.q0_offset
     if T > 0 and off is not None and np.any(np.asarray(off) > 0) and hasattr(trajectory, "sample"):
         offsets = bounds_offset_corners(np.broadcast_to(off, (n,)), offset_corners)
         phases += blend_phases(robot, cols, trajectory, offsets, T,
-                               int(np.ceil(samples * T / float(duration))), **kw)  # fmt: skip
+                               int(np.ceil(samples * span / float(duration))), span=span,
+                               **kw)  # fmt: skip
     worst = worst_over_phases(phases, cols, robot.armature)
     d_max, d_dot_max = worst["d_max"], worst["d_dot_max"]
     b_min = 1.0 / (1.0 + max(float(ph.growth.max()) for ph in phases))
