@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import sys
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -79,7 +80,9 @@ def test_cross_check_open_loop_torque_replay_agrees_to_1e_6_rad(name):
     """One recorded torque sequence, 1 s at 1e-4 s, replayed through both engines built from
     the same URDF: without and with rotor inertia 0.1 and damping 1, no stop touched."""
     over = ["duration=1", "control_period=1e-4", "plant_substeps=1", "disturbances=[]"]
-    tau = st.simulate(st.load_scenario(name, over)).tau  # (a closed loop on the plain plant)
+    with warnings.catch_warnings():  # (only a torque source: ur5's loop, with the gains derived
+        warnings.simplefilter("ignore", st.RunawayWarning)  # without a disturbance, drifts off)
+        tau = st.simulate(st.load_scenario(name, over)).tau
     for extra in ([], ["plant.armature=0.1", "plant.damping=1.0"]):
         q_pin, lim_pin = _replay(name, extra, "pinocchio", tau)
         q_mj, lim_mj = _replay(name, extra, "mujoco", tau)
@@ -191,7 +194,8 @@ def test_collisions_keep_the_urdf_collision_geometry():
 
 def test_run_writes_a_normal_result_that_records_the_engine_and_reruns(tmp_path):
     out = tmp_path / "run"
-    args = ["run", "panda", "--out", str(out), "--quiet", "--no-figures", "--set", "duration=1"]
+    args = ["run", "panda", "--out", str(out), "--quiet", "--no-figures", "--set", "duration=1",
+            "--set", "blend_time=0.25"]  # (the second half after the blend)
     assert main([*args, "--set", "plant.engine=mujoco"]) == 0
     meta = json.loads((out / "meta.json").read_text())
     assert meta["plant_engine"] == "mujoco" and meta["plant_model"] == "urdf" and meta["complete"]

@@ -350,12 +350,13 @@ def test_the_period_check_refuses_gains_that_fail_at_that_period() -> None:
     """so100 at 1 kHz with 2 % of its effort limits as disturbance (10^4 rad/s^2 on the wrist).
 
     The derivation refuses it; forced (a looser tolerance), the run tracks 10x worse than the
-    shipped scenario, whose disturbance is capped at 5 rad/s^2.
+    shipped scenario, whose disturbance is capped at 5 rad/s^2 (both without the start blend,
+    which would hide the loss of control from the 0.05 rad offset).
     """
     eff = st.load_robot("so100").effort_limits
     dist = {"type": "sinusoid", "amplitude": (0.02 * eff).tolist(),
             "frequency": [2.0, 2.3, 2.6, 2.9, 3.2], "phase": [0.0] * 5}  # fmt: skip
-    over = {"disturbances": [dist]}
+    over = {"disturbances": [dist], "blend_time": 0.0}
     with pytest.raises(st.ConfigError, match=r"not valid at control_period = 0.001 s"):
         st.load_scenario("so100-enc16", over)
     forced = st.load_scenario("so100-enc16", {**over, "gains": {"sampling_tolerance": 10.0}})

@@ -72,7 +72,7 @@ def _worst_rms(name, sets):
 def test_so100_needs_its_margin_for_the_reaching_transient_on_a_mismatched_plant():
     """docs/robot_stack.md: at margin 1.5 (no blend) so100-enc16 loses control from its 0.05 rad
     offset, and tracks when either the offset or the model mismatch is removed."""
-    low = ["gains.margin=1.5"]
+    low = ["gains.margin=1.5", "blend_time=0"]
     with pytest.warns(st.RunawayWarning, match="wrist_roll"):  # (simulate says it, too)
         assert _worst_rms("so100-enc16", low) > 0.1
     assert _worst_rms("so100-enc16", [*low, "initial.q0_offset=[0, 0, 0, 0, 0]"]) < 1e-3

@@ -205,8 +205,8 @@ class DerivedGains:
         C: STC bound per joint [rad/s^3] (gains ``k1 = 1.5 sqrt(C)``, ``k2 = 1.1 C``).
         L: observer bound [rad/s^3] (one for all joints: the observer's gains are scalars).
         beta: surface constant [rad^(p/q - 1) s^(-p/q)] (None when not asked for).
-        d_max: bound on |d| over the box along the references, per joint [rad/s^2].
-        d_dot_max: bound on |d'| over the box along the references, per joint [rad/s^3].
+        d_max: bound on ``|d|`` over the box along the references, per joint [rad/s^2].
+        d_dot_max: bound on ``|d'|`` over the box along the references, per joint [rad/s^3].
         minv_norm_max: max over the samples of the spectral norm ||M0^-1|| [1/(kg m^2)].
         input_gain_min: b_min, the smallest eigenvalue of M^-1 M0 over the samples and the
             uncertainty box: the plant's response to a commanded acceleration is scaled by
