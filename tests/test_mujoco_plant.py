@@ -194,8 +194,8 @@ def test_collisions_keep_the_urdf_collision_geometry():
 
 def test_run_writes_a_normal_result_that_records_the_engine_and_reruns(tmp_path):
     out = tmp_path / "run"
-    args = ["run", "panda", "--out", str(out), "--quiet", "--no-figures", "--set", "duration=1",
-            "--set", "blend_time=0.25"]  # (the second half after the blend)
+    sets = ["--set", "duration=1", "--set", "blend_time=0.25"]  # (the second half: blended)
+    args = ["run", "panda", "--out", str(out), "--quiet", "--no-figures", *sets]
     assert main([*args, "--set", "plant.engine=mujoco"]) == 0
     meta = json.loads((out / "meta.json").read_text())
     assert meta["plant_engine"] == "mujoco" and meta["plant_model"] == "urdf" and meta["complete"]
