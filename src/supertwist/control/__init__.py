@@ -10,6 +10,7 @@ from .laws import baselines  # noqa: F401  (registers the baseline factories)
 from .laws.cta import ContinuousTwisting
 from .laws.factories import build_observer
 from .laws.ntstc import NTSTController
+from .laws.ntstc_adaptive import AdaptiveNTSTController
 from .laws.ntstc_paper import PaperNTSTController
 from .laws.pd import ComputedTorquePD
 from .laws.smc import SlidingModeController
@@ -27,6 +28,7 @@ from .surfaces import (
 __all__ = [
     "CONTROLLERS",
     "SURFACES",
+    "AdaptiveNTSTController",
     "ComputedTorquePD",
     "ComputedTorqueController",
     "ContinuousTwisting",

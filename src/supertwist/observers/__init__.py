@@ -4,6 +4,7 @@ A new observer is one module with an :class:`Observer` subclass registered in
 :data:`OBSERVERS` (see docs/architecture.md).
 """
 
+from .adaptive import AdaptiveHOSMObserver
 from .base import OBSERVERS, Observer
 from .differentiator import SecondOrderDifferentiator
 from .filtering import FilteringDifferentiator
@@ -14,6 +15,7 @@ from .levant import LevantDifferentiator
 __all__ = [
     "OBSERVERS",
     "STANDARD_LAMBDAS",
+    "AdaptiveHOSMObserver",
     "FilteringDifferentiator",
     "HOSMObserver",
     "LevantDifferentiator",

@@ -23,11 +23,29 @@ from ..params import Param, Spec, list_of, literal, num
 from .base import Observer
 from .gains import STANDARD_LAMBDAS, hosm_gains
 
-__all__ = ["SecondOrderDifferentiator"]
+__all__ = ["SecondOrderDifferentiator", "explicit_step", "implicit_step"]
 
 
 @jitable
-def _implicit_step(
+def explicit_step(
+    Z: np.ndarray, j: int, y: float, f0: float, a1: float, a2: float, a3: float, h: float
+) -> None:
+    """Explicit Euler of the differentiator from the sample y at the step's start.
+
+    With ``eps = y - z0``: ``z0 += h (z1 + a1 sig(eps)^(2/3))``, ``z1 += h (z2 + a2
+    sig(eps)^(1/3) + f0)``, ``z2 += h a3 sign(eps)`` (the module docstring's equations).
+    """
+    z0, z1, z2 = Z[0, j], Z[1, j], Z[2, j]
+    eps = y - z0
+    sg = sgn(eps)
+    c = np.cbrt(abs(eps))
+    Z[0, j] = z0 + h * (z1 + a1 * c * c * sg)
+    Z[1, j] = z1 + h * (z2 + a2 * c * sg + f0)
+    Z[2, j] = z2 + h * (a3 * sg)
+
+
+@jitable
+def implicit_step(
     Z: np.ndarray, j: int, y1: float, f0: float, a1: float, a2: float, a3: float, h: float
 ) -> None:
     """Implicit Euler of the differentiator at the new sample y1 (the sign set-valued).
@@ -117,20 +135,14 @@ class SecondOrderDifferentiator(Observer):
         Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray, h: float
     ) -> None:
         """One explicit Euler step of joint j from the previous sample y."""
-        z0, z1, z2 = Z[0, j], Z[1, j], Z[2, j]
-        eps = y - z0
-        sg = sgn(eps)
-        c = np.cbrt(abs(eps))
-        Z[0, j] = z0 + h * (z1 + P[R.a1, j] * c * c * sg)
-        Z[1, j] = z1 + h * (z2 + P[R.a2, j] * c * sg + f0)
-        Z[2, j] = z2 + h * (P[R.a3, j] * sg)
+        explicit_step(Z, j, y, f0, P[R.a1, j], P[R.a2, j], P[R.a3, j], h)
 
     @staticmethod
     def kernel_implicit(
         Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray, h: float
     ) -> None:
         """One implicit Euler step of joint j at the new sample y1."""
-        _implicit_step(Z, j, y1, f0, P[R.a1, j], P[R.a2, j], P[R.a3, j], h)
+        implicit_step(Z, j, y1, f0, P[R.a1, j], P[R.a2, j], P[R.a3, j], h)
 
     def step_kernel(self) -> Any:  # noqa: D102
         t = type(self)

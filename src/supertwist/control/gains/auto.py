@@ -159,7 +159,8 @@ class AutoContext:
     Attributes:
         trajectory: the desired trajectory; duration: its length [s]; samples: trajectory
             samples of the derivation; initial_error: ``max |q0 - qd(0)|`` [rad];
-            per_joint_observer: ``[gains] per_joint_observer``.
+            per_joint_observer: ``[gains] per_joint_observer``; resolution, noise: the
+            ``[sensor]`` table's quantum and noise standard deviation [rad] (0 when absent).
     """
 
     def __init__(self, cfg: Mapping[str, Any], robot: Robot, trajectory: Any, duration: float,
@@ -172,6 +173,9 @@ class AutoContext:
         self.per_joint_observer = bool(gcfg.get("per_joint_observer", False))
         qd0 = trajectory.sample(np.zeros(1))[0][0]  # the desired position at t = 0
         self.initial_error = float(np.abs(np.asarray(q0) - qd0).max())
+        sensor = cfg.get("sensor", {})
+        self.resolution = float(sensor.get("resolution", 0.0) or 0.0)
+        self.noise = float(sensor.get("noise_std", 0.0) or 0.0)
 
     @property
     def bounds(self) -> tuple[DerivedGains, dict[str, Any], dict[str, float]]:

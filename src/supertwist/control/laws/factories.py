@@ -11,11 +11,18 @@ from ...params import STR
 from ..registry import CONTROLLERS, register_controller
 from ..surfaces import surface_from_config
 from .ntstc import NTSTController
+from .ntstc_adaptive import AdaptiveNTSTController
 
 if TYPE_CHECKING:
     from ...robot import Robot
 
-__all__ = ["DEFAULT_L", "build_observer", "controller_table", "ntstc_factory"]
+__all__ = [
+    "DEFAULT_L",
+    "build_observer",
+    "controller_table",
+    "ntstc_adaptive_factory",
+    "ntstc_factory",
+]
 
 #: the observer bound [rad/s^3] of an ``[observer]`` table without ``L`` (hosm, levant)
 DEFAULT_L = float(DIFFERENTIATOR_SPEC["L"].default)
@@ -54,10 +61,27 @@ def controller_table(config: dict[str, Any]) -> dict[str, Any]:
 )
 def ntstc_factory(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTController:
     """The scenario's NTSTC: ``[observer]``, ``[surface]`` and ``[controller]`` tables."""
+    return _from_tables(NTSTController, robot, dt, config)
+
+
+@register_controller(
+    "ntstc-adaptive",
+    "the NTSTC with its super-twisting bound C adapted per joint from |e| (or |s|)",
+    spec=AdaptiveNTSTController.spec,
+    auto=AdaptiveNTSTController.auto,
+)
+def ntstc_adaptive_factory(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTController:
+    """The adaptive NTSTC: the same tables, the adaptation's keys in ``[controller]``."""
+    return _from_tables(AdaptiveNTSTController, robot, dt, config)
+
+
+def _from_tables(
+    cls: type[NTSTController], robot: Robot, dt: float, config: dict[str, Any]
+) -> NTSTController:
     ctrl = controller_table(config)
     ctrl.pop("type", None)
-    NTSTController.spec.check_table(ctrl, "controller", n=robot.dof)
-    return NTSTController(
+    cls.spec.check_table(ctrl, "controller", n=robot.dof)
+    return cls(
         robot,
         dt,
         observer=build_observer(robot, dt, dict(config.get("observer", {}))),

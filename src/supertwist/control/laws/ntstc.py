@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from ..._jit import jitable
 from ..._math import sgn
 from ...errors import ConfigError
 from ...params import Param, Spec, literal, num
@@ -17,7 +18,14 @@ from ..surfaces import NonsingularTerminalSurface, Surface
 if TYPE_CHECKING:
     from ...robot import Robot
 
-__all__ = ["DISCRETIZATIONS", "NTSTController", "check_discretization"]
+__all__ = [
+    "DISCRETIZATIONS",
+    "SPEC",
+    "NTSTController",
+    "check_discretization",
+    "fixed_gains",
+    "ntstc_law",
+]
 
 #: the super-twisting law's discretisations (``[controller] discretization``)
 DISCRETIZATIONS = ("explicit", "implicit")
@@ -51,8 +59,23 @@ SPEC = Spec(
 R = SPEC.rows
 
 
-def _law(stc: Any) -> Any:
-    """The NTSTC law around a super-twisting step (explicit or implicit, chosen at compile time)."""
+@jitable
+def fixed_gains(
+    X: np.ndarray, j: int, e: float, s: float, h: float, hold: bool, P: np.ndarray
+) -> tuple[float, float]:
+    """The super-twisting gains (k1, k2) of joint j: the constant rows k1, k2."""
+    return P[R.k1, j], P[R.k2, j]
+
+
+def ntstc_law(stc: Any, gains: Any) -> Any:
+    """The NTSTC law around a super-twisting step and a source of its gains.
+
+    Both are chosen at compile time: ``stc`` is :func:`~supertwist.control.super_twisting.
+    stc_explicit` or ``stc_implicit``; ``gains(X, j, e, s, h, hold, P) -> (k1, k2)`` is
+    :func:`fixed_gains` or an adaptation (``ntstc-adaptive``), which may keep state in the rows
+    of X after ``w``. The law reads the rows of :data:`SPEC` (a spec that extends it keeps them
+    first).
+    """
 
     def law(
         X: np.ndarray, j: int, e: float, ev: float, s: float, ds: float, drift: float, ad: float,
@@ -63,15 +86,17 @@ def _law(stc: Any) -> Any:
             eps, a = P[R.band, j], abs(ev)
             if a < eps:
                 drift = de * sgn(ev) * math.sqrt(a / eps)
+        k1, k2 = gains(X, j, e, s, h, hold, P)
         g, w = max(ds, 0.0), X[0, j]
         r = s + h * g * (d0 - drift + w)  # (the implicit step's prediction of s)
-        v, X[0, j] = stc(s, r, w, P[R.k1, j], P[R.k2, j], P[R.rho, j], h, g, hold)
+        v, X[0, j] = stc(s, r, w, k1, k2, P[R.rho, j], h, g, hold)
         return ad - drift + v, s
 
     return law
 
 
-_LAW_EXPLICIT, _LAW_IMPLICIT = _law(stc_explicit), _law(stc_implicit)
+_LAW_EXPLICIT = ntstc_law(stc_explicit, fixed_gains)
+_LAW_IMPLICIT = ntstc_law(stc_implicit, fixed_gains)
 
 
 class NTSTController(ComputedTorqueController):
@@ -128,7 +153,7 @@ class NTSTController(ComputedTorqueController):
 
     name = "ntstc"
     requires_observer = True
-    law_state = ("w",)
+    law_state: ClassVar[tuple[str, ...]] = ("w",)
     integrator_rows = 1
     spec = SPEC
     C: Any
