@@ -20,7 +20,7 @@ row set to infinity), which locks the observer open on a joint that friction slo
 (docs/robustness.md). Runs are in worker processes (``--workers``); use ``nice -n 10``.
 
     nice -n 10 .venv/bin/python benchmarks/adaptive_sweep.py --draws 0:100 \\
-        --designs fixed,obs,law-e --stale-test off --json results/adaptive/table.json
+        --designs fixed,obs,law-e --stale-test off [--blend 1.0] --json results/adaptive/table.json
 """
 
 from __future__ import annotations
@@ -80,10 +80,15 @@ DESIGNS: dict[str, tuple[dict[str, Any], str, dict[str, Any]]] = {
     "obs+law-e1e-3": (OBS, "ntstc-adaptive", {**LAW_E, "threshold": 1e-3}),
     "obs+law-s": (OBS, "ntstc-adaptive", LAW_S),
     "dual-obs": ({"type": "hosm-dual-layer"}, "ntstc", {}),
+    "dual-obs-fast": (
+        {"type": "hosm-dual-layer", "alpha": 0.1, "rate": 200.0, "tau": 0.005},
+        "ntstc",
+        {},
+    ),
 }
 
-#: plugins a design needs (benchmarks/adaptive_plugins/)
-PLUGINS = {"dual-obs": ROOT / "benchmarks" / "dual_layer.py"}
+#: plugins a design needs
+PLUGINS = {k: ROOT / "benchmarks" / "dual_layer.py" for k in ("dual-obs", "dual-obs-fast")}
 
 
 def base_config(compensation: bool) -> dict[str, Any]:
@@ -142,7 +147,7 @@ def _design_config(base: dict[str, Any], d: dict[str, Any], design: str) -> dict
     return cfg
 
 
-def run_draw(args: tuple[dict[str, Any], dict[str, Any], str, str, bool]) -> dict[str, Any]:
+def run_draw(args: tuple[dict[str, Any], dict[str, Any], str, str, bool, float]) -> dict[str, Any]:
     """One draw of one design: the metrics row."""
     import pinocchio as pin
 
@@ -151,7 +156,7 @@ def run_draw(args: tuple[dict[str, Any], dict[str, Any], str, str, bool]) -> dic
     from supertwist.control.registry import make_controller
     from supertwist.scenarios.build import build_scenario
 
-    base, d, design, nominal, stale = args
+    base, d, design, nominal, stale, blend = args
     cfg = _design_config(base, d, design)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -176,6 +181,7 @@ def run_draw(args: tuple[dict[str, Any], dict[str, Any], str, str, bool]) -> dic
             return hb
 
         ctrl.health_bounds = no_stale_test  # type: ignore[method-assign]
+    ctrl.blend.time = blend  # (the reference from the measured start, over `blend` s)
     peak = _Peaks(ctrl)
     t0 = time.perf_counter()
     row: dict[str, Any] = {"draw": d["index"], "design": design}
@@ -284,6 +290,12 @@ def main() -> None:
     )
     ap.add_argument("--stale-test", choices=("on", "off"), default="on")
     ap.add_argument("--compensation", action="store_true", help="d_hat compensation on")
+    ap.add_argument(
+        "--blend",
+        type=float,
+        default=0.0,
+        help="the reference blend from the measured start [s] (0: none)",
+    )
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--json", type=Path, help="append the summaries and rows here")
     args = ap.parse_args()  # fmt: skip
@@ -301,7 +313,8 @@ def main() -> None:
     ctx = mp.get_context("spawn")
     with ctx.Pool(args.workers, initializer=_init, initargs=(plugins,)) as pool:
         for name in names:
-            work = [(base, d, name, args.nominal_armature, args.stale_test == "on") for d in ds]
+            work = [(base, d, name, args.nominal_armature, args.stale_test == "on", args.blend)
+                    for d in ds]  # fmt: skip
             rows = pool.map(run_draw, work, chunksize=1)
             s = summarize(rows)
             out[name] = {"summary": s, "rows": rows}
@@ -310,7 +323,8 @@ def main() -> None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         old = json.loads(args.json.read_text()) if args.json.is_file() else {}
         meta = {"draws": args.draws, "nominal_armature": args.nominal_armature,
-                "stale_test": args.stale_test, "compensation": args.compensation}  # fmt: skip
+                "stale_test": args.stale_test, "compensation": args.compensation,
+                "blend": args.blend}  # fmt: skip
         old.update({f"{k} {json.dumps(meta, sort_keys=True)}": v for k, v in out.items()})
         args.json.write_text(json.dumps(old, indent=1, default=float) + "\n")
 

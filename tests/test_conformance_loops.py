@@ -33,7 +33,7 @@ NTSTC_BOUND = {"paper": 5e-3, "panda": 5e-3}
 #: the observers whose L means what the NTSTC's derived bound means (|d'|): Levant's model-free
 #: differentiator takes a bound on |q'''|, and with the HOSM observer's L it does not track
 #: the panda (it stays finite and within the limits, which is all that is checked for it)
-SAME_L = ("hosm", "filtering", "eso")
+SAME_L = ("hosm", "hosm-adaptive", "filtering", "eso")
 
 
 @pytest.fixture(scope="module", params=ROBOTS)
@@ -60,7 +60,7 @@ def test_every_surface_tracks_in_the_ntstc_from_the_trajectory(scenario, name):
 def test_every_observer_runs_in_the_ntstc_from_the_trajectory(scenario, name):
     robot, sc = scenario
     obs = {"type": name}
-    if name in ("hosm", "levant", "filtering"):
+    if name in ("hosm", "hosm-adaptive", "levant", "filtering"):
         obs["L"] = sc.config["observer"]["L"]
     with warnings.catch_warnings():
         if name not in SAME_L:  # (Levant's with the HOSM observer's L runs away on the panda)
