@@ -76,6 +76,7 @@ DESIGNS: dict[str, tuple[dict[str, Any], str, dict[str, Any]]] = {
     "law-e": ({}, "ntstc-adaptive", LAW_E),
     "law-e1e-3": ({}, "ntstc-adaptive", {**LAW_E, "threshold": 1e-3}),
     "law-s": ({}, "ntstc-adaptive", LAW_S),
+    "law-s-cap100": ({}, "ntstc-adaptive", {**LAW_S, "cap": 100.0}),
     "obs+law-e": (OBS, "ntstc-adaptive", LAW_E),
     "obs+law-e1e-3": (OBS, "ntstc-adaptive", {**LAW_E, "threshold": 1e-3}),
     "obs+law-s": (OBS, "ntstc-adaptive", LAW_S),

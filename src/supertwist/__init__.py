@@ -10,6 +10,7 @@ from .analysis.metrics import Metrics, compute_metrics
 from .control import (
     CONTROLLERS,
     SURFACES,
+    AdaptiveNTSTController,
     ComputedTorqueController,
     ComputedTorquePD,
     Controller,
@@ -35,7 +36,13 @@ from .errors import (
     UnknownRobotError,
     URDFError,
 )
-from .observers import OBSERVERS, HOSMObserver, LevantDifferentiator, Observer
+from .observers import (
+    OBSERVERS,
+    AdaptiveHOSMObserver,
+    HOSMObserver,
+    LevantDifferentiator,
+    Observer,
+)
 from .paper_arm import PaperArm
 from .registry import Registry
 from .robot import Robot, load_robot
@@ -63,6 +70,8 @@ __all__ = [
     "OBSERVERS",
     "SURFACES",
     "TRAJECTORIES",
+    "AdaptiveHOSMObserver",
+    "AdaptiveNTSTController",
     "ComputedTorquePD",
     "ComputedTorqueController",
     "ConfigError",
