@@ -174,7 +174,9 @@ class AutoContext:
         trajectory: the desired trajectory; duration: its length [s]; samples: trajectory
             samples of the derivation; initial_error: the largest start offset the box
             declares, ``max_j [uncertainty] q0_offset`` (by default ``max |q0 - qd(0)|``)
-            [rad]; per_joint_observer: ``[gains] per_joint_observer``.
+            [rad]; per_joint_observer: ``[gains] per_joint_observer``; resolution, noise: the
+            quantum and noise standard deviation the controller is told of, ``[uncertainty]``'s
+            else ``[sensor]``'s [rad] (0 when absent).
     """
 
     def __init__(self, cfg: Mapping[str, Any], robot: Robot, trajectory: Any, duration: float,
@@ -189,6 +191,12 @@ class AutoContext:
         if off is None:
             off = np.asarray(q0) - trajectory.sample(np.zeros(1))[0][0]  # (from qd(0))
         self.initial_error = float(np.abs(np.asarray(off, dtype=float)).max())
+        told = {**(cfg.get("sensor") or {}), **{  # (the sensor the controller is told of)
+            k: v for k, v in (cfg.get("uncertainty") or {}).items()
+            if k in ("resolution", "noise_std") and v is not None
+        }}  # fmt: skip
+        self.resolution = float(told.get("resolution", 0.0) or 0.0)
+        self.noise = float(told.get("noise_std", 0.0) or 0.0)
 
     @property
     def bounds(self) -> tuple[DerivedGains, dict[str, Any], Uncertainty]:
