@@ -3,7 +3,7 @@
 The trajectory of tests/test_online.py (10 goals within +-0.3 rad of the scenario's posture,
 limits 0.6 rad/s, 1.5 rad/s^2, 5 rad/s^3), tracked with gains of four origins: derived from
 the envelope of the limits (C, L; beta from the limits' speed scale max a_max / v_max), the
-sinusoid's own (panda-enc16's), "auto" from the known goals (today's derivation, beta
+sinusoid's own (panda-enc16's), "auto" from the known goals (the scenario derivation, beta
 included), and "auto" from the envelope (beta included). Prints one row each.
 
     .venv/bin/python benchmarks/online_gains.py

@@ -86,6 +86,21 @@ def test_bounds_are_the_limits_and_the_envelope_reaches_them():
     assert np.abs(A).max() > 0.999 * 1.5 and np.abs(jerk(A)).max() > 0.99 * 5.0
 
 
+def test_auto_beta_takes_the_speed_scale_from_the_limits_of_an_online_source():
+    """Rest-to-rest samples of a nearly still joint give a large max|a| / max|v|; the limits'
+    a_max / v_max is the speed scale of a source that declares them."""
+    env = envelope_trajectory(LIM, -0.01 * np.ones(7), 0.01 * np.ones(7), goals=10)
+    _, V, A = env.sample(DT * np.arange(5000))
+    sampled = (np.abs(A).max(axis=0) / np.abs(V).max(axis=0)).max()
+    omega = (LIM.acceleration / LIM.velocity).max()
+    assert sampled > 2 * omega  # (the samples alone would overstate it)
+    r, e = 3 / 5, 0.05
+    expected = (omega * e ** (1 - r) / (1 - r)) ** (1 / r)
+    assert surface_beta(env, 5.0, 5, 3, e_ref=e) == pytest.approx(expected, rel=1e-12)
+    samples_only = surface_beta(env.sample, 5.0, 5, 3, e_ref=e)  # (a bare function: samples)
+    assert samples_only > 1.5 * expected
+
+
 def test_scenario_form_round_trips_and_refuses_bad_tables():
     form = OnlineWaypoints([0.0], [[0.3], [0.1]], [0.0, 1.0], 1.0, 2.0, 10.0)
     cfg = form.to_config()

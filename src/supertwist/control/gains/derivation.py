@@ -63,8 +63,9 @@ reaching phase. The margin covers what the bounds leave out: the centre-of-mass 
 The surface constant ``beta`` comes from the trajectory's speed scale: on the surface ``s = 0``
 the error obeys ``e' = -(beta |e|)^(q/p) sign(e)`` and reaches 0 from ``e_ref`` in
 ``t_s = e_ref^(1 - q/p) / ((1 - q/p) beta^(q/p))``. We ask ``t_s = 1 / omega`` with ``omega``
-the trajectory's fastest angular frequency ``max_j max|qd_j''| / max|qd_j'|`` and ``e_ref`` the
-largest initial offset (at least 0.01 rad), i.e.
+the trajectory's fastest angular frequency ``max_j max|qd_j''| / max|qd_j'|`` (from the limits
+of a source that declares them, such as online setpoints, else from the samples) and ``e_ref``
+the largest initial offset (at least 0.01 rad), i.e.
 
 .. code-block:: text
 
@@ -362,12 +363,19 @@ def surface_beta(
 
     Returns:
         beta [rad^(p/q - 1) s^(-p/q)] such that the sliding phase from ``e_ref`` lasts
-        ``1 / omega`` seconds (``omega = 1 rad/s`` for a trajectory at rest).
+        ``1 / omega`` seconds (``omega = 1 rad/s`` for a trajectory at rest). ``omega`` is the
+        largest ``max |qd''| / max |qd'|`` over the moving joints, from the samples, or from
+        the limits of a source that declares them (``trajectory.bounds``, e.g. online
+        setpoints: the samples of rest-to-rest motion of a nearly still joint would make it
+        large, and beta with it).
     """
-    sample: SampleFn = trajectory.sample if hasattr(trajectory, "sample") else trajectory
-    _, V, A = sample(np.linspace(0.0, float(duration), samples))
-    vmax = np.abs(V).max(axis=0)
-    amax = np.abs(A).max(axis=0)
+    limits = getattr(trajectory, "bounds", None)  # (a source with limits: SetpointBounds)
+    if limits is not None and hasattr(limits, "acceleration"):
+        vmax, amax = np.asarray(limits.velocity, float), np.asarray(limits.acceleration, float)
+    else:
+        sample: SampleFn = trajectory.sample if hasattr(trajectory, "sample") else trajectory
+        _, V, A = sample(np.linspace(0.0, float(duration), samples))
+        vmax, amax = np.abs(V).max(axis=0), np.abs(A).max(axis=0)
     moving = vmax > 1e-9
     omega = float((amax[moving] / vmax[moving]).max()) if moving.any() else 1.0
     omega = max(omega, 1e-3)
