@@ -143,21 +143,21 @@ def test_a_50_ms_dropout_of_stale_samples_is_ridden_through_on_the_prediction():
     assert "degraded" in set(L["status"][window]) and _first(L, "fault") is None
 
 
-def test_a_payload_beyond_the_design_is_reported_and_an_infeasible_one_warned():
-    """2 kg on the panda's flange (the gains assume 0.5 kg): joint 5 no longer tracks; the
-    report says degraded (innovation above threshold) for as long as it lasts. A 30 kg payload
-    is beyond the wrist's 12 N m: simulate warns before it runs (the gains still designed for
-    0.5 kg: derived for 30 kg they are not valid at 1 kHz, and building the scenario says so)."""
-    L = _loop("panda", 1.5, over=["plant.payload=2.0"])
-    late = L["t"] > 1.0
-    assert (L["status"][late] != "ok").mean() > 0.9
-    with pytest.raises(st.ConfigError, match="largest usable period"):
-        st.load_scenario("panda", ["plant.payload=30.0", "duration=0.01"])
-    sc = st.load_scenario(
-        "panda", ["plant.payload=30.0", "uncertainty.payload=0.5", "duration=0.01"]
-    )
-    with pytest.warns(st.FeasibilityWarning, match=r"panda_joint\d needs .* N m .* limit"):
-        st.simulate(sc)
+def test_a_payload_beyond_the_design_is_carried_by_the_adaptive_observer_or_reported():
+    """2 kg on the panda's flange (the gains assume 0.5 kg): with the fixed observer (``hosm``)
+    a joint no longer tracks and the report says so (innovation above threshold) for as long as
+    it lasts; the scenario's adaptive observer raises its bound and tracks. A 30 kg payload is
+    beyond the shoulder's 87 N m: simulate warns before it runs, whether the gains are derived
+    for it or still designed for 0.5 kg."""
+    fixed = _loop("panda", 1.5, over=["plant.payload=2.0", 'observer.type="hosm"'])
+    late = fixed["t"] > 1.0
+    assert (fixed["status"][late] != "ok").mean() > 0.9 and fixed["e"][late].max() > 0.1
+    adaptive = _loop("panda", 1.5, over=["plant.payload=2.0"])
+    assert (adaptive["status"][late] == "ok").all() and adaptive["e"][late].max() < 1e-4
+    for box in ([], ["uncertainty.payload=0.5"]):
+        sc = st.load_scenario("panda", ["plant.payload=30.0", *box, "duration=0.01"])
+        with pytest.warns(st.FeasibilityWarning, match=r"panda_joint\d needs .* N m .* limit"):
+            st.simulate(sc)
 
 
 def test_a_long_gap_costs_one_update_and_restarts_the_observer():
