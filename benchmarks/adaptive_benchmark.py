@@ -2,7 +2,7 @@
 
 For the ``paper`` and ``panda-enc16`` scenarios, four controllers replay a recorded closed-loop
 run of their own scenario (the measurements a healthy loop sees; benchmarks/run_benchmarks.py
-``_recorded``): the scenario's own (fixed gains: ``hosm`` + ``ntstc``), the adaptive observer
+``_recorded``): fixed gains (``hosm`` + ``ntstc``, the scenario's L and C), the adaptive observer
 (``hosm-adaptive``), the adaptive law (``ntstc-adaptive``) and both, and the two adaptations
 with a zero threshold (``adapting``: the bounds rise every period until their cap, the branch
 that multiplies). Interleaved blocks of updates, the median per controller, the ratio to the
@@ -33,11 +33,12 @@ from run_benchmarks import _recorded, _timed_updates  # noqa: E402
 
 START, END = "<!-- adaptive-benchmark:start -->", "<!-- adaptive-benchmark:end -->"
 
+FIXED = ['observer.type="hosm"', 'observer.L="auto"']  # (panda-enc16's own is adaptive)
 OBS = ['observer.type="hosm-adaptive"', 'observer.L="auto"', 'observer.threshold="auto"']
 LAW = ['controller_type="ntstc-adaptive"', 'controller.C="auto"']
 #: label -> overrides; the paper scenario's L and C are numbers (its own, set below)
 VARIANTS: dict[str, list[str]] = {
-    "fixed gains (the scenario's)": [],
+    "fixed gains (hosm + ntstc)": FIXED,
     "adaptive observer": OBS,
     "adaptive law": LAW,
     "both": OBS + LAW,
@@ -87,7 +88,7 @@ def measure(blocks: int, per_block: int) -> list[dict[str, Any]]:
         for b in range(blocks):
             for k in scs:
                 times[k].append(_timed_updates(ctrls[k], rec[k][1], 1 + b * per_block, per_block))
-        base = float(np.median(times["fixed gains (the scenario's)"]))
+        base = float(np.median(times["fixed gains (hosm + ntstc)"]))
         for k, t in times.items():
             us = float(np.median(t))
             c = ctrls[k]

@@ -1,6 +1,7 @@
 """Every built-in scenario with adaptive gains against its own fixed ones (docs/adaptive.md).
 
-For each scenario: its own controller (fixed gains), the adaptive observer (``hosm-adaptive``,
+For each scenario: its controller with the fixed observer (``hosm``, its L kept; the panda
+scenarios' own is the adaptive one), the adaptive observer (``hosm-adaptive``,
 its L kept, the threshold from the scenario's sensor), the adaptive law (``ntstc-adaptive`` on
 ``|e|``, its C kept) and both; the worst joint's rms error over the second half, the control
 total variation summed over the joints, the peak bound ratios and the run's status
@@ -38,7 +39,8 @@ def variants(sc: Any) -> dict[str, list[str]]:
     for k in ("exponent", "band", "discretization"):
         if k in cfg["controller"]:
             law.append(f"controller.{k}={json.dumps(cfg['controller'][k])}")
-    return {"fixed": [], "obs": obs, "law-e": law, "both": obs + law}
+    fixed = ['observer.type="hosm"', f"observer.L={json.dumps(cfg['observer']['L'])}"]
+    return {"fixed": fixed, "obs": obs, "law-e": fixed + law, "both": obs + law}
 
 
 class _Peaks:
