@@ -47,7 +47,7 @@ def test_geometric_armature_solves_its_equation(panda):
     np.testing.assert_allclose(sc.robot.armature, a0, rtol=1e-12)
     assert sc.config["robot"]["armature"] == pytest.approx(list(a0))
     with pytest.raises(st.ConfigError, match=r"\[uncertainty\] armature"):
-        st.load_scenario("panda", ['robot.armature="auto"', "duration=0.5"])
+        st.load_scenario("ur5", ['robot.armature="auto"', "duration=0.5"])
 
 
 def _box():

@@ -113,14 +113,17 @@ def test_the_perturbed_mjcf_asset_is_what_it_says_and_the_urdf_controller_drives
     )
     ratio = asset.model.body_mass[1:] / ref.model.body_mass[1:]
     assert np.all(np.abs(ratio - 1) <= 0.2 + 1e-6) and np.ptp(ratio) > 0.1
-    # the URDF-designed controller on the asset: without its rotor inertia (mass and inertia
-    # +-20%) it tracks; with it, the run's outcome is reported (docs/sim2sim.md)
-    no_arm = st.load_scenario("panda", [*MJ, f"plant.mjcf={ASSET}", "plant.armature=0"])
-    m = st.compute_metrics(st.simulate(no_arm))
-    assert max(m.rms_error) < 1e-3 and m.limit == []
-    with pytest.warns(st.RunawayWarning, match="ran away"):  # (an armature the gains ignore)
-        r = st.simulate(sc)
+    # the scenario's controller (its nominal rotor inertia centres 0-0.1 kg m^2) on the asset,
+    # whose rotor inertia is 0.1 and masses and inertias +-20 %: it tracks (docs/sim2sim.md)
+    r = st.simulate(sc)
+    m = st.compute_metrics(r)
+    assert max(m.rms_error) < 1e-4 and m.limit == []
     assert r.meta["plant_model"] == str(ASSET.resolve()) and np.isfinite(r.q).all()
+    # the asset without its rotor inertia, and a controller told so, tracks too
+    no_arm = st.load_scenario(
+        "panda", [*MJ, f"plant.mjcf={ASSET}", "plant.armature=0", "robot.armature=0"]
+    )
+    assert max(st.compute_metrics(st.simulate(no_arm)).rms_error) < 1e-3
     lo, hi = sc.plant.position_limits.T
     assert (r.q >= lo - 0.05).all() and (r.q <= hi + 0.05).all()  # (within the stops)
 

@@ -320,8 +320,8 @@ def resolve_auto_gains(
         the ``[uncertainty]`` table resolved.
 
     Raises:
-        ConfigError: the derived gains are not valid at ``control_period`` (the message names
-            the largest usable period).
+        ConfigError: the derived gains (``L`` or ``C`` ``"auto"``) are not valid at
+            ``control_period`` (the message names the largest usable period).
     """
     out = copy.deepcopy(dict(cfg))
     if not needs_auto(out):
@@ -343,7 +343,10 @@ def resolve_auto_gains(
     if _is_auto(cfg.get("surface", {}).get("beta")):
         g.beta = float(out["surface"]["beta"])
     tol = float(gcfg.get("sampling_tolerance", SAMPLING_TOLERANCE))
-    if control_period is not None:
+    derived = _is_auto(cfg.get("observer", {}).get("L")) or _is_auto(
+        cfg.get("controller", {}).get("C")
+    )  # (hand-set bounds with another key "auto", e.g. a threshold: check-gains reports them)
+    if control_period is not None and derived:
         _check_period(out.get("observer", {}), out.get("controller", {}), g,
                       float(control_period), tol, robot)  # fmt: skip
     gcfg.update({"margin": g.margin, "samples": g.samples,

@@ -36,6 +36,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any, cast
 
 from ...errors import ConfigError
+from ...observers import OBSERVERS
 from ...params import Param, Spec
 from ..computed_torque import BASE_SPEC
 from ..registry import controller_spec, register_controller
@@ -208,7 +209,9 @@ def _stc_linear(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTControll
 def _ntstc_levant(robot: Robot, dt: float, config: dict[str, Any]) -> NTSTController:
     """The scenario's NTSTC (surface, C, compensation) with the observer swapped for Levant's."""
     p = _params(config, "ntstc-levant")
-    obs = {**dict(config.get("observer", {})), "type": "levant", "L": p["L"]}
+    levant = OBSERVERS.get("levant").spec  # (the scenario's observer keys Levant's takes)
+    own = {k: v for k, v in dict(config.get("observer", {})).items() if k in levant}
+    obs = {**own, "type": "levant", "L": p["L"]}
     ctrl_tab = {**_scenario_ntstc_table(config, p), "compensation": p["compensation"]}
     table = {**config, "observer": obs, "controller": ctrl_tab}
     ctrl = cast(NTSTController, ntstc_factory(robot, dt, table))
