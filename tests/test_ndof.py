@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import sys
+import warnings
 from typing import Any
 
 import numpy as np
@@ -361,5 +362,6 @@ def test_the_period_check_refuses_gains_that_fail_at_that_period() -> None:
         st.load_scenario("so100-enc16", over)
     forced = st.load_scenario("so100-enc16", {**over, "gains": {"sampling_tolerance": 10.0}})
     assert max(forced.config["gains"]["derived"]["sampling_error"]) > 0.1
-    with pytest.warns(st.RunawayWarning, match="ran away"):
+    with warnings.catch_warnings():  # (it may run away, or stay within 1 rad: both fail)
+        warnings.simplefilter("ignore", st.RunawayWarning)
         assert max(st.compute_metrics(st.simulate(forced)).rms_error) > 1e-2
