@@ -111,7 +111,7 @@ def section(rows: list[dict[str, Any]]) -> str:
         "`update` with the adaptive observer (`hosm-adaptive`), the adaptive law",
         "(`ntstc-adaptive`), both, and both with thresholds of zero (their bounds rise every",
         "period, the branch that multiplies), each replaying a recorded closed-loop run of its",
-        "own scenario, interleaved with the scenario's fixed gains; the median of the blocks",
+        "own scenario, interleaved with the fixed gains (hosm + ntstc); the median of the blocks",
         "(`.venv/bin/python benchmarks/adaptive_benchmark.py`). Goal: within 1.1x of the fixed",
         "gains. The last columns are the largest L / L0 and C / C0 at the end of the replay.",
         "",
