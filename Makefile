@@ -50,6 +50,7 @@ bench: $(STAMP)
 	$(PY) benchmarks/startup_benchmark.py
 	$(PY) benchmarks/estimation_benchmark.py
 	$(PY) benchmarks/latency_benchmark.py --calls $(LATENCY_CALLS)
+	$(PY) benchmarks/adaptive_benchmark.py
 
 clean:
 	rm -rf $(VENV) results .pytest_cache .ruff_cache .mypy_cache docs/_build docs/api
