@@ -97,3 +97,17 @@ def test_so100_tracks_at_the_default_margin_with_the_blend_and_its_bounds():
     assert run([]) < 1e-3
     with pytest.warns(st.RunawayWarning):
         assert run(["gains.blend_time=0"]) > 0.1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["so100-enc16", "kinova-enc16"])
+def test_light_arms_track_at_the_default_margin_from_their_offset_over_three_noise_seeds(name):
+    """The default margin (1.5, no hand-set factor), the start 0.05 rad off the trajectory on
+    every joint, the start blend: rms <= 1e-3 rad for each of three noise seeds."""
+    sc = st.load_scenario(name)
+    gains = sc.config["gains"]
+    assert gains["margin"] == 1.5
+    offset = np.asarray(sc.q0) - sc.trajectory.sample(np.zeros(1))[0][0]
+    np.testing.assert_allclose(np.abs(offset), 0.05, atol=1e-12)
+    for seed in (0, 1, 2):
+        assert _worst_rms(name, [f"sensor.seed={seed}"]) <= 1e-3, seed
