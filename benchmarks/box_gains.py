@@ -27,7 +27,7 @@ BOX = [
 AUTO = ['robot.armature="auto"']
 NO_BLEND = ["blend_time=0"]
 DESIGNS = {
-    "no nominal armature": [*NO_BLEND, "gains.sampling_tolerance=1.0"],
+    "no nominal armature": ["robot.armature=0", *NO_BLEND, "gains.sampling_tolerance=1.0"],
     "armature auto": [*AUTO, *NO_BLEND],
     "armature auto, blend 1 s (the default blend)": AUTO,
     "armature auto, friction_rate": [*AUTO, *NO_BLEND, "gains.friction_rate=true",
