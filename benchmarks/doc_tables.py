@@ -137,8 +137,10 @@ def period_check() -> list[str]:
             r = exc.result  # type: ignore[attr-defined]
     est = max(sc.config["gains"]["derived"]["sampling_error"])
     rms = max(st.compute_metrics(r).rms_error)
-    return [f"so100-enc16, 2 % effort disturbance, no blend: {refused} at the default tolerance; "
-            f"forced: estimate {est:.2g} rad, worst-joint rms {rms:.2g} rad (hand-copied)"]  # fmt: skip
+    return [
+        f"so100-enc16, 2 % effort disturbance, no blend: {refused} at the default tolerance; "
+        f"forced: estimate {est:.2g} rad, worst-joint rms {rms:.2g} rad (hand-copied)"
+    ]
 
 
 ENC16 = ("panda-enc16", "ur5-enc16", "ur3-enc16", "ur10-enc16", "kinova-enc16", "z1-enc16",
@@ -214,7 +216,9 @@ TABLES: dict[str, Callable[[], list[str]]] = {
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("tables", nargs="*", help=f"any of {', '.join(TABLES)} (default: all)")
-    ap.add_argument("--write", action="store_true", help="rewrite the tables in docs/robot_stack.md")
+    ap.add_argument(
+        "--write", action="store_true", help="rewrite the tables in docs/robot_stack.md"
+    )
     args = ap.parse_args()
     from report import write_marked
 

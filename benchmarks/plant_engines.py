@@ -10,6 +10,10 @@ host is shared.
     .venv/bin/python benchmarks/plant_engines.py --scenarios  (the docs/sim2sim.md table)
     .venv/bin/python benchmarks/plant_engines.py --actuator   (docs/robot_stack.md's table)
     .venv/bin/python benchmarks/plant_engines.py --cross-check  (docs/sim2sim.md's replay)
+
+With ``--write``, ``--scenarios`` and ``--actuator`` also put their table between the
+``<!-- plant-engines-scenarios:start/end -->`` or ``<!-- actuator:start/end -->`` markers of
+their page.
 """
 
 from __future__ import annotations
@@ -17,6 +21,7 @@ from __future__ import annotations
 import argparse
 import time
 import warnings
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -168,8 +173,26 @@ def cross_check(names: list[str]) -> list[dict[str, Any]]:
     return rows
 
 
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def _emit(lines: list[str], line: str) -> None:
+    print(line, flush=True)
+    lines.append(line)
+
+
+def _write(page: str, name: str, lines: list[str]) -> None:
+    from report import write_marked  # benchmarks/ (the script's folder)
+
+    path, start, end = DOCS / page, f"<!-- {name}:start -->", f"<!-- {name}:end -->"
+    if start not in path.read_text():
+        raise SystemExit(f"{path}: no marker {start}: add the markers around the table")
+    write_marked(path, start, end, "\n".join([start, *lines, end]) + "\n")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--write", action="store_true", help="rewrite the table in its page")
     ap.add_argument("--scenarios", nargs="*", help="the scenario table (default: every built-in)")
     ap.add_argument("--actuator", action="store_true", help="the actuator table (panda-enc16)")
     ap.add_argument("--cross-check", nargs="*", help="the replay table (default: paper ur5 panda)")
@@ -184,31 +207,39 @@ def main() -> None:
                 flush=True,
             )
         return
+    lines: list[str] = []
     if args.actuator:
-        print("| engine | actuator | worst-joint rms, median [rad] | range over 4 seeds | health |")
-        print("|---|---|---|---|---|")
+        _emit(
+            lines,
+            "| engine | actuator | worst-joint rms, median [rad] | range over 4 seeds | health |",
+        )
+        _emit(lines, "|---|---|---|---|---|")
         both = actuator_table("panda-enc16", ["pinocchio", "mujoco"], 4, ACTUATORS)
         for r in both + actuator_table("panda-enc16", ["pinocchio"], 4, LONGER):
             x = np.array(r["rms"])
-            print(
+            _emit(
+                lines,
                 f"| {r['engine']} | {r['actuator']} | {np.median(x):.2e} | "
                 f"{x.min():.2e}-{x.max():.2e} | {', '.join(sorted(r['status']))} |",
-                flush=True,
             )
+        if args.write:
+            _write("robot_stack.md", "actuator", lines)
         return
     if args.scenarios is None:
         for r in plant_engines(5, 2000):
             print(f"| {r['scenario']} | {r['engine']} | {r['period_us']:.1f} | {r['ratio']:.2f} |")
         return
     names = args.scenarios or builtin_scenarios()
-    print("| scenario | engine | worst-joint rms [rad] | worst-joint TV [N m] | step [us] | "
-          "stops reached | health |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|")
+    _emit(lines, "| scenario | engine | worst-joint rms [rad] | worst-joint TV [N m] | "
+                 "wall per control period [us] | stops reached | health |")  # fmt: skip
+    _emit(lines, "|---|---|---|---|---|---|---|")
     for r in scenario_table(names):
         stops = ", ".join(f"{e['joint']} at {e['time']:.2f} s" for e in r["limit"]) or "-"
         rms = f"{r['rms_worst']:.2e}" + ("" if r["status"] == "ok" else f" ({r['status']})")
-        print(f"| {r['scenario']} | {r['engine']} | {rms} | {r['tv_worst']:.3g} | "
-              f"{r['step_us']:.1f} | {stops} | {r['health']} |", flush=True)  # fmt: skip
+        _emit(lines, f"| {r['scenario']} | {r['engine']} | {rms} | {r['tv_worst']:.3g} | "
+                     f"{r['step_us']:.1f} | {stops} | {r['health']} |")  # fmt: skip
+    if args.write:
+        _write("sim2sim.md", "plant-engines-scenarios", lines)
 
 
 if __name__ == "__main__":

@@ -1,12 +1,16 @@
 """The "Metrics of the n-DOF runs" tables of docs/scenarios.md, measured.
 
-.venv/bin/python benchmarks/scenario_tables.py > /tmp/tables.md
+.venv/bin/python benchmarks/scenario_tables.py [--write]
+
+``--write`` puts them between the ``<!-- scenario-tables:start/end -->`` markers of the page.
 """
 
 from __future__ import annotations
 
+import argparse
 import time
 import warnings
+from pathlib import Path
 
 import numpy as np
 
@@ -48,6 +52,25 @@ def table(name: str) -> str:
     return "\n".join(out) + "\n"
 
 
-if __name__ == "__main__":
+DOC = Path(__file__).resolve().parents[1] / "docs" / "scenarios.md"
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--write", action="store_true", help="rewrite the tables in docs/scenarios.md")
+    args = ap.parse_args()
+    tables = []
     for name in ("panda", "ur5", "kinova", "z1"):
-        print(table(name))
+        tables.append(table(name))
+        print(tables[-1], flush=True)
+    if args.write:
+        from report import write_marked  # benchmarks/ (the script's folder)
+
+        start, end = "<!-- scenario-tables:start -->", "<!-- scenario-tables:end -->"
+        if start not in DOC.read_text():
+            raise SystemExit(f"{DOC}: no marker {start}: add the markers around the tables")
+        write_marked(DOC, start, end, "\n".join([start, *tables, end]) + "\n")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Re-run every measurement of docs/robot_stack.md (but its sections "Health report and fault
+# reactions" and "Setpoints that arrive online"), docs/scenarios.md's metric tables and
+# docs/sim2sim.md's "Every built-in scenario on both engines", in order, one job at a time.
+#
+#     benchmarks/remeasure_docs.sh                 (PY defaults to .venv/bin/python)
+#     PY="env PYTHONPATH=$PWD/src /path/to/python" benchmarks/remeasure_docs.sh
+#
+# Run it from the repository's root. Tables between <!-- name:start --> / <!-- name:end -->
+# markers are rewritten in place (--write); the lines marked HAND below print what has to be
+# copied into the page by hand, and the prose around every table quotes its numbers, so read
+# `git diff docs/` afterwards and bring the prose along. About 10 minutes on 2 shared cores.
+set -e
+PY=${PY:-.venv/bin/python}
+RUN="nice -n 10 $PY"
+OUT=${OUT:-/tmp/remeasure_docs}
+mkdir -p "$OUT"
+
+# docs/robot_stack.md, "Encoders, rates and the observer's discretisation" (explicit vs
+# implicit observer), "The super-twisting law's discretisation and the filtering
+# differentiator" (the options side by side), "Gains for the control period" (the period
+# table), "1 kHz with 16-bit encoders on every arm" (the per-scenario table and the margin /
+# blend study): rewritten between their markers.
+$RUN benchmarks/doc_tables.py --write observer-discretization law-discretization period \
+    enc16 enc16-study | tee "$OUT/doc_tables.txt"
+
+# HAND: the so100 period-check example in "Gains for the control period" (estimate, rms).
+$RUN benchmarks/doc_tables.py period-check | tee "$OUT/period_check.txt"
+
+# HAND: the two command transcripts in "Gains for the control period" (the refused period and
+# check-gains' FAIL line with its binding corner); both commands exit non-zero by design.
+$RUN -m supertwist.cli run panda --no-figures --set control_period=0.01 \
+    >"$OUT/refused_period.txt" 2>&1 || true
+$RUN -m supertwist.cli check-gains panda --set controller.C=5.0 \
+    >"$OUT/check_gains.txt" 2>&1 || true
+
+# HAND: the isolation of the implicit law on panda (compensation, observer, blend, rotor
+# inertia), quoted in the prose under the law table.
+(cd benchmarks && $RUN -c "
+from doc_tables import run
+L = \"controller.discretization='implicit'\"
+H = [\"observer.type='hosm'\", \"observer.L='auto'\"]
+A = ['robot.armature=0', 'uncertainty.armature=[0, 0]']
+for sets in ([], [L], [L, 'controller.compensation=true'], ['controller.compensation=true'],
+             [L, *H], H, [L, 'blend_time=0'], ['blend_time=0'], [L, *A], A):
+    x = run('panda', sets)
+    print(sets, f\"{x['rms']:.2e} {x['tv']:.0f} {x['status']} {x['health']}\", flush=True)
+") | tee "$OUT/implicit_law_isolation.txt"
+
+# docs/robot_stack.md, "Actuator lag and delay": rewritten between its markers.
+$RUN benchmarks/plant_engines.py --actuator --write | tee "$OUT/actuator.txt"
+
+# HAND: docs/robot_stack.md, "A missed sample" (timing: compare with the table, replace it only
+# when the difference is beyond the host's noise).
+$RUN benchmarks/clock_gaps.py paper panda | tee "$OUT/clock_gaps.txt"
+
+# docs/scenarios.md, "Metrics of the n-DOF runs": rewritten between its markers. HAND: the
+# derived L of panda / ur5 in "Control period" and the b_min values under "The control acts
+# through the true plant" come from these tables' "Derived:" lines.
+$RUN benchmarks/scenario_tables.py --write | tee "$OUT/scenario_tables.txt"
+
+# docs/sim2sim.md, "Every built-in scenario on both engines": rewritten between its markers.
+$RUN benchmarks/plant_engines.py --scenarios --write | tee "$OUT/plant_engines_scenarios.txt"
+
+echo "done: outputs in $OUT; now read git diff docs/ and bring the prose along"
