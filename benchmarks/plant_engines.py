@@ -11,9 +11,12 @@ host is shared.
     .venv/bin/python benchmarks/plant_engines.py --actuator   (docs/robot_stack.md's table)
     .venv/bin/python benchmarks/plant_engines.py --cross-check  (docs/sim2sim.md's replay)
 
-With ``--write``, ``--scenarios`` and ``--actuator`` also put their table between the
-``<!-- plant-engines-scenarios:start/end -->`` or ``<!-- actuator:start/end -->`` markers of
-their page.
+    .venv/bin/python benchmarks/plant_engines.py --isolate    (docs/sim2sim.md's panda-enc16)
+    .venv/bin/python benchmarks/plant_engines.py --amplify    (the prose under it, printed)
+
+With ``--write``, ``--scenarios``, ``--isolate`` and ``--actuator`` also put their table between
+the ``<!-- plant-engines-scenarios:start/end -->``, ``<!-- plant-engines-isolate:start/end -->``
+or ``<!-- actuator:start/end -->`` markers of their page.
 """
 
 from __future__ import annotations
@@ -173,6 +176,60 @@ def cross_check(names: list[str]) -> list[dict[str, Any]]:
     return rows
 
 
+#: docs/sim2sim.md's isolation of the engines' difference on panda-enc16 (label -> overrides)
+ISOLATE = {
+    "as shipped": [],
+    "the encoder's quantisation only (`sensor.noise_std=0`)": ["sensor.noise_std=0"],
+    "no noise, no quantisation": ["sensor.noise_std=0", "sensor.resolution=0"],
+    "... and `disturbances=[]`": ["sensor.noise_std=0", "sensor.resolution=0", "disturbances=[]"],
+    "no noise, no quantisation, `plant_substeps=4`": [
+        "sensor.noise_std=0",
+        "sensor.resolution=0",
+        "plant_substeps=4",
+    ],
+}
+
+
+def isolate(name: str) -> list[dict[str, Any]]:
+    """max |q_pinocchio - q_mujoco| over the run of ``name`` and each engine's worst-joint rms."""
+    rows = []
+    for label, over in ISOLATE.items():
+        runs = [st.simulate(_load(name, [f"plant.engine={e}", *over])) for e in ENGINE_NAMES]
+        diff = float(np.abs(runs[0].q - runs[1].q).max())
+        rms = [max(st.compute_metrics(r).rms_error) for r in runs]
+        rows.append({"case": label, "max_diff": diff, "rms": rms})
+    return rows
+
+
+ENGINE_NAMES = ("pinocchio", "mujoco")
+_HOSM = ["observer.type='hosm'", "observer.L='auto'"]
+_IDEAL = ["sensor.noise_std=0", "sensor.resolution=0"]
+#: what separates the engines' runs with an ideal sensor (docs/sim2sim.md's prose)
+AMPLIFY = [
+    ("panda", []),
+    ("panda", _HOSM),
+    ("panda-enc16", _IDEAL),
+    ("panda-enc16", [*_IDEAL, *_HOSM]),
+    ("panda-enc16", [*_IDEAL, "blend_time=0"]),
+    ("panda-enc16", [*_IDEAL, *_HOSM, "blend_time=0"]),
+    (
+        "panda-enc16",
+        [*_IDEAL, *_HOSM, "blend_time=0", "robot.armature=0", "uncertainty.armature=[0, 0]"],
+    ),
+]
+
+
+def amplify() -> list[str]:
+    """Per case: each engine's worst-joint rms and max |q_pinocchio - q_mujoco| over the run."""
+    out = []
+    for name, over in AMPLIFY:
+        runs = [st.simulate(_load(name, [f"plant.engine={e}", *over])) for e in ENGINE_NAMES]
+        rms = " / ".join(f"{max(st.compute_metrics(r).rms_error):.3e}" for r in runs)
+        diff = float(np.abs(runs[0].q - runs[1].q).max())
+        out.append(f"{name} {' '.join(over) or '(as shipped)'}: rms {rms} rad, max diff {diff:.1e}")
+    return out
+
+
 DOCS = Path(__file__).resolve().parents[1] / "docs"
 
 
@@ -195,6 +252,8 @@ def main() -> None:
     ap.add_argument("--write", action="store_true", help="rewrite the table in its page")
     ap.add_argument("--scenarios", nargs="*", help="the scenario table (default: every built-in)")
     ap.add_argument("--actuator", action="store_true", help="the actuator table (panda-enc16)")
+    ap.add_argument("--isolate", action="store_true", help="the engines' difference, isolated")
+    ap.add_argument("--amplify", action="store_true", help="what separates the runs (printed)")
     ap.add_argument("--cross-check", nargs="*", help="the replay table (default: paper ur5 panda)")
     args = ap.parse_args()
     if args.cross_check is not None:
@@ -208,6 +267,20 @@ def main() -> None:
             )
         return
     lines: list[str] = []
+    if args.amplify:
+        for line in amplify():
+            print(line, flush=True)
+        return
+    if args.isolate:
+        _emit(lines, "| `panda-enc16` with | max \\|q_pinocchio - q_mujoco\\| over the run | "
+                     "worst-joint rms, pinocchio / mujoco |")  # fmt: skip
+        _emit(lines, "|---|---|---|")
+        for r in isolate("panda-enc16"):
+            _emit(lines, f"| {r['case']} | {r['max_diff']:.1e} rad | "
+                         f"{r['rms'][0]:.2e} / {r['rms'][1]:.2e} rad |")  # fmt: skip
+        if args.write:
+            _write("sim2sim.md", "plant-engines-isolate", lines)
+        return
     if args.actuator:
         _emit(
             lines,

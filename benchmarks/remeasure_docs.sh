@@ -85,5 +85,9 @@ for name, dt in (('z1', '1e-3'), ('kinova', '5e-4')):
 
 # docs/sim2sim.md, "Every built-in scenario on both engines": rewritten between its markers.
 $RUN benchmarks/plant_engines.py --scenarios --write | tee "$OUT/plant_engines_scenarios.txt"
+# ... and the panda-enc16 isolation table under it: rewritten between its markers.
+$RUN benchmarks/plant_engines.py --isolate --write | tee "$OUT/plant_engines_isolate.txt"
+# HAND: what separates the engines' runs with an ideal sensor (the prose under that table).
+$RUN benchmarks/plant_engines.py --amplify | tee "$OUT/plant_engines_amplify.txt"
 
 echo "done: outputs in $OUT; now read git diff docs/ and bring the prose along"
