@@ -26,14 +26,14 @@ def test_ndof_scenario_tracks_within_limits(name):
 
 #: worst-joint rms bound of each 1 kHz, 16-bit scenario [rad] (measured: docs/robot_stack.md)
 ENC16 = {
-    "panda-enc16": 1e-3,  # 5.6e-4
-    "ur5-enc16": 1e-3,  # 1.8e-4
-    "ur3-enc16": 1e-3,  # 8.8e-4
-    "ur10-enc16": 3e-3,  # 2.0e-3: above the 1e-3 goal (the wrists; docs/robot_stack.md)
-    "kinova-enc16": 1e-3,  # 8.1e-4 (8.1-9.2e-4 over four noise seeds)
-    "z1-enc16": 1e-3,  # 1.4e-4
-    "xarm7-enc16": 1e-3,  # 5.9e-4
-    "so100-enc16": 1e-3,  # 3.9e-4
+    "panda-enc16": 1e-3,  # 3.4e-4
+    "ur5-enc16": 1e-3,  # 1.9e-4
+    "ur3-enc16": 1e-3,  # 9.0e-4
+    "ur10-enc16": 3e-3,  # 1.9e-3: above the 1e-3 goal (the wrists; docs/robot_stack.md)
+    "kinova-enc16": 1e-3,  # 8.0e-4 (8.0-9.3e-4 over noise seeds 0-2)
+    "z1-enc16": 1e-3,  # 1.5e-4
+    "xarm7-enc16": 1e-3,  # 4.6e-4
+    "so100-enc16": 1e-3,  # 2.2e-4
 }
 
 
