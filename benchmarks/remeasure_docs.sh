@@ -10,7 +10,7 @@
 # Run it from the repository's root. Tables between <!-- name:start --> / <!-- name:end -->
 # markers are rewritten in place (--write); the steps marked HAND print what has to be copied
 # into the page by hand. The prose around every table quotes its numbers: read `git diff docs/`
-# afterwards and bring the prose along. About 10 minutes on 2 shared cores.
+# afterwards and bring the prose along. About 4 minutes here (2 shared cores).
 set -e
 PY=${PY:-.venv/bin/python}
 RUN="nice -n 10 $PY"
