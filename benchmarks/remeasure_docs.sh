@@ -83,6 +83,12 @@ for name, dt in (('z1', '1e-3'), ('kinova', '5e-4')):
           ' '.join(f'{v:.2f}' for v in peak), sc.controller.health.status, flush=True)
 ") | tee "$OUT/other_periods.txt"
 
+# HAND: the paper scenario with the recipe's gains ("Gains derived from the model": the rms in
+# the output, C, L and beta in the resolved scenario.toml's [gains.derived]).
+$RUN -m supertwist.cli run paper --no-figures --out "$OUT/paper-auto" \
+    --set 'observer.L="auto"' --set 'controller.C="auto"' --set 'surface.beta="auto"' \
+    | tee "$OUT/paper_auto.txt"
+
 # docs/sim2sim.md, "Every built-in scenario on both engines": rewritten between its markers.
 $RUN benchmarks/plant_engines.py --scenarios --write | tee "$OUT/plant_engines_scenarios.txt"
 # ... and the panda-enc16 isolation table under it: rewritten between its markers.
