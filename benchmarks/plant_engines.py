@@ -10,6 +10,13 @@ host is shared.
     .venv/bin/python benchmarks/plant_engines.py --scenarios  (the docs/sim2sim.md table)
     .venv/bin/python benchmarks/plant_engines.py --actuator   (docs/robot_stack.md's table)
     .venv/bin/python benchmarks/plant_engines.py --cross-check  (docs/sim2sim.md's replay)
+
+    .venv/bin/python benchmarks/plant_engines.py --isolate    (docs/sim2sim.md's panda-enc16)
+    .venv/bin/python benchmarks/plant_engines.py --amplify    (the prose under it, printed)
+
+With ``--write``, ``--scenarios``, ``--isolate`` and ``--actuator`` also put their table between
+the ``<!-- plant-engines-scenarios:start/end -->``, ``<!-- plant-engines-isolate:start/end -->``
+or ``<!-- actuator:start/end -->`` markers of their page.
 """
 
 from __future__ import annotations
@@ -17,6 +24,7 @@ from __future__ import annotations
 import argparse
 import time
 import warnings
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -168,10 +176,84 @@ def cross_check(names: list[str]) -> list[dict[str, Any]]:
     return rows
 
 
+#: docs/sim2sim.md's isolation of the engines' difference on panda-enc16 (label -> overrides)
+ISOLATE = {
+    "as shipped": [],
+    "the encoder's quantisation only (`sensor.noise_std=0`)": ["sensor.noise_std=0"],
+    "no noise, no quantisation": ["sensor.noise_std=0", "sensor.resolution=0"],
+    "... and `disturbances=[]`": ["sensor.noise_std=0", "sensor.resolution=0", "disturbances=[]"],
+    "no noise, no quantisation, `plant_substeps=4`": [
+        "sensor.noise_std=0",
+        "sensor.resolution=0",
+        "plant_substeps=4",
+    ],
+}
+
+
+def isolate(name: str) -> list[dict[str, Any]]:
+    """max |q_pinocchio - q_mujoco| over the run of ``name`` and each engine's worst-joint rms."""
+    rows = []
+    for label, over in ISOLATE.items():
+        runs = [st.simulate(_load(name, [f"plant.engine={e}", *over])) for e in ENGINE_NAMES]
+        diff = float(np.abs(runs[0].q - runs[1].q).max())
+        rms = [max(st.compute_metrics(r).rms_error) for r in runs]
+        rows.append({"case": label, "max_diff": diff, "rms": rms})
+    return rows
+
+
+ENGINE_NAMES = ("pinocchio", "mujoco")
+_HOSM = ["observer.type='hosm'", "observer.L='auto'"]
+_IDEAL = ["sensor.noise_std=0", "sensor.resolution=0"]
+#: what separates the engines' runs with an ideal sensor (docs/sim2sim.md's prose)
+AMPLIFY = [
+    ("panda", []),
+    ("panda", _HOSM),
+    ("panda-enc16", _IDEAL),
+    ("panda-enc16", [*_IDEAL, *_HOSM]),
+    ("panda-enc16", [*_IDEAL, "blend_time=0"]),
+    ("panda-enc16", [*_IDEAL, *_HOSM, "blend_time=0"]),
+    (
+        "panda-enc16",
+        [*_IDEAL, *_HOSM, "blend_time=0", "robot.armature=0", "uncertainty.armature=[0, 0]"],
+    ),
+]
+
+
+def amplify() -> list[str]:
+    """Per case: each engine's worst-joint rms and max |q_pinocchio - q_mujoco| over the run."""
+    out = []
+    for name, over in AMPLIFY:
+        runs = [st.simulate(_load(name, [f"plant.engine={e}", *over])) for e in ENGINE_NAMES]
+        rms = " / ".join(f"{max(st.compute_metrics(r).rms_error):.3e}" for r in runs)
+        diff = float(np.abs(runs[0].q - runs[1].q).max())
+        out.append(f"{name} {' '.join(over) or '(as shipped)'}: rms {rms} rad, max diff {diff:.1e}")
+    return out
+
+
+DOCS = Path(__file__).resolve().parents[1] / "docs"
+
+
+def _emit(lines: list[str], line: str) -> None:
+    print(line, flush=True)
+    lines.append(line)
+
+
+def _write(page: str, name: str, lines: list[str]) -> None:
+    from report import write_marked  # benchmarks/ (the script's folder)
+
+    path, start, end = DOCS / page, f"<!-- {name}:start -->", f"<!-- {name}:end -->"
+    if start not in path.read_text():
+        raise SystemExit(f"{path}: no marker {start}: add the markers around the table")
+    write_marked(path, start, end, "\n".join([start, *lines, end]) + "\n")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--write", action="store_true", help="rewrite the table in its page")
     ap.add_argument("--scenarios", nargs="*", help="the scenario table (default: every built-in)")
     ap.add_argument("--actuator", action="store_true", help="the actuator table (panda-enc16)")
+    ap.add_argument("--isolate", action="store_true", help="the engines' difference, isolated")
+    ap.add_argument("--amplify", action="store_true", help="what separates the runs (printed)")
     ap.add_argument("--cross-check", nargs="*", help="the replay table (default: paper ur5 panda)")
     args = ap.parse_args()
     if args.cross_check is not None:
@@ -184,31 +266,53 @@ def main() -> None:
                 flush=True,
             )
         return
+    lines: list[str] = []
+    if args.amplify:
+        for line in amplify():
+            print(line, flush=True)
+        return
+    if args.isolate:
+        _emit(lines, "| `panda-enc16` with | max \\|q_pinocchio - q_mujoco\\| over the run | "
+                     "worst-joint rms, pinocchio / mujoco |")  # fmt: skip
+        _emit(lines, "|---|---|---|")
+        for r in isolate("panda-enc16"):
+            _emit(lines, f"| {r['case']} | {r['max_diff']:.1e} rad | "
+                         f"{r['rms'][0]:.2e} / {r['rms'][1]:.2e} rad |")  # fmt: skip
+        if args.write:
+            _write("sim2sim.md", "plant-engines-isolate", lines)
+        return
     if args.actuator:
-        print("| engine | actuator | worst-joint rms, median [rad] | range over 4 seeds | health |")
-        print("|---|---|---|---|---|")
+        _emit(
+            lines,
+            "| engine | actuator | worst-joint rms, median [rad] | range over 4 seeds | health |",
+        )
+        _emit(lines, "|---|---|---|---|---|")
         both = actuator_table("panda-enc16", ["pinocchio", "mujoco"], 4, ACTUATORS)
         for r in both + actuator_table("panda-enc16", ["pinocchio"], 4, LONGER):
             x = np.array(r["rms"])
-            print(
+            _emit(
+                lines,
                 f"| {r['engine']} | {r['actuator']} | {np.median(x):.2e} | "
                 f"{x.min():.2e}-{x.max():.2e} | {', '.join(sorted(r['status']))} |",
-                flush=True,
             )
+        if args.write:
+            _write("robot_stack.md", "actuator", lines)
         return
     if args.scenarios is None:
         for r in plant_engines(5, 2000):
             print(f"| {r['scenario']} | {r['engine']} | {r['period_us']:.1f} | {r['ratio']:.2f} |")
         return
     names = args.scenarios or builtin_scenarios()
-    print("| scenario | engine | worst-joint rms [rad] | worst-joint TV [N m] | step [us] | "
-          "stops reached | health |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|")
+    _emit(lines, "| scenario | engine | worst-joint rms [rad] | worst-joint TV [N m] | "
+                 "wall per control period [us] | stops reached | health |")  # fmt: skip
+    _emit(lines, "|---|---|---|---|---|---|---|")
     for r in scenario_table(names):
         stops = ", ".join(f"{e['joint']} at {e['time']:.2f} s" for e in r["limit"]) or "-"
         rms = f"{r['rms_worst']:.2e}" + ("" if r["status"] == "ok" else f" ({r['status']})")
-        print(f"| {r['scenario']} | {r['engine']} | {rms} | {r['tv_worst']:.3g} | "
-              f"{r['step_us']:.1f} | {stops} | {r['health']} |", flush=True)  # fmt: skip
+        _emit(lines, f"| {r['scenario']} | {r['engine']} | {rms} | {r['tv_worst']:.3g} | "
+                     f"{r['step_us']:.1f} | {stops} | {r['health']} |")  # fmt: skip
+    if args.write:
+        _write("sim2sim.md", "plant-engines-scenarios", lines)
 
 
 if __name__ == "__main__":
