@@ -20,6 +20,8 @@ import numpy as np
 from .._jit import use_compiled
 from ..dynamics import Dynamics
 from ..errors import ConfigError, FaultError, NumericalError
+from .health.checks import HealthConfig
+from .health.monitor import HealthMonitor
 from .protocol import ControllerProtocol, FastStepController
 from .reference import ReferenceBlend
 from .saturation import (
@@ -30,9 +32,11 @@ from .saturation import (
     NROWS,
     NSIGNALS,
     Q_HAT,
+    QREF,
     SATURATE_SIG,
     TAU,
     V_HAT,
+    Y_ACC,
     Y_LAST,
     Y_USED,
     S,
@@ -153,6 +157,10 @@ class Controller(ABC):
         #: the reference blend from the measured start (``blend.time`` [s], 0: none); see
         #: :mod:`supertwist.control.reference`
         self.blend = ReferenceBlend(self.n, self.dt)
+        if not hasattr(self, "health_config"):
+            self.health_config = HealthConfig()
+        #: the health record and the reference it reshapes (control/health/monitor.py)
+        self.monitor = HealthMonitor(robot.joint_names, self.dt)
         self._set_limits()
         self._bind_kernels()
 
@@ -200,13 +208,14 @@ class Controller(ABC):
         out = self.out
         out[:LO] = 0.0  # everything but the limits
         out[HI + 1 :] = 0.0
-        out[Y_LAST] = y0
-        out[Y_USED] = y0
+        out[Y_LAST] = out[Y_USED] = out[Y_ACC] = y0
+        out[QREF] = np.nan  # (the first reference: set by the first checked period)
         self.Z_oracle[:] = 0.0
         self.Z_oracle[0] = y0
         self._oracle_fed = False
         self._ready = True
         self.blend.reset(None if v0 is None else self._check_vec(v0, "v0"))
+        self.monitor.reset(self.health_config)
         if self.observer is not None:
             self.observer.reset(y0, None if v0 is None else self._check_vec(v0, "v0"))
         self._sync_estimates()
@@ -254,8 +263,9 @@ class Controller(ABC):
             k, steps = self._clock(t)
             if steps > 1:
                 steps = self._gap(k, steps, y)
-        if self.blend.on:
-            qd, vd, ad = self.blend.apply(k, y, qd, vd, ad)
+        qt, vt, mon = qd, vd, self.monitor
+        if self.blend.on or mon.hold is not None:
+            qd, vd, ad = self._reference(k, y, qd, vd, ad)
         p1 = self._kn_period1
         if steps == 1 and p1 is not None:
             tau = p1(y, qd, vd, ad)
@@ -267,6 +277,8 @@ class Controller(ABC):
             self._reject(y, qd, vd, ad)
         self._k_last = k
         self._started = True
+        if mon.pending:  # (a fault's or a condition's event this period: record, reshape)
+            mon.after_period(self._t0 + k * self.dt, k, self.out, self.blend, (qt, vt), (qd, vd))
         return tau  # type: ignore[no-any-return]
 
     def advance(
@@ -281,17 +293,27 @@ class Controller(ABC):
         Returns:
             The torque buffer [N m] (valid until the next period; copy it to keep it).
         """
-        if self.blend.on:
-            qd, vd, ad = self.blend.apply(self._k_last + steps, y, qd, vd, ad)
+        k, qt, vt, mon = self._k_last + steps, qd, vd, self.monitor
+        if self.blend.on or mon.hold is not None:
+            qd, vd, ad = self._reference(k, y, qd, vd, ad)
         p1 = self._kn_period1
         if steps == 1 and p1 is not None:
             if p1(y, qd, vd, ad) is None:
                 self._reject(y, qd, vd, ad)
         elif not self._step(steps, y, qd, vd, ad):
             self._reject(y, qd, vd, ad)
-        self._k_last += steps
+        self._k_last = k
         self._started = True
+        if mon.pending:
+            mon.after_period(self._t0 + k * self.dt, k, self.out, self.blend, (qt, vt), (qd, vd))
         return self._tau_row
+
+    def _reference(
+        self, k: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The reference of period k: the trajectory, or the stop's rest, through the blend."""
+        qd, vd, ad = self.monitor.shape(qd, vd, ad)
+        return self.blend.apply(k, y, qd, vd, ad) if self.blend.on else (qd, vd, ad)
 
     def signals(self) -> np.ndarray:
         """The fast-step protocol's live signals: rows q_hat, v_hat, d_hat, s, tau, (5, n).
@@ -470,8 +492,3 @@ class Controller(ABC):
                 "period (the controller holds its states over the gap), or stop the robot"
             )
         return arr
-
-
-def all_finite(*arrays: np.ndarray) -> bool:
-    """True when every entry of every array is finite."""
-    return all(bool(np.isfinite(a).all()) for a in arrays)

@@ -19,7 +19,6 @@ registered observer, surface and law runs on the same compiled path.
 from __future__ import annotations
 
 import inspect
-import math
 from abc import abstractmethod
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -32,17 +31,19 @@ from .._math import param_matrix
 from ..errors import ConfigError, FaultError
 from ..params import BOOL, KernelLayoutError, Param, Spec, audit_rows, bind_args, kernel_names
 from ..params import num as num_type
-from .base import Controller, all_finite
+from .base import Controller
 from .health.checks import (
+    HB_KLEARN,
     HB_THR,
     NHB,
     Health,
     HealthBounds,
     HealthConfig,
-    flag_names,
+    check_config,
+    derive_bounds,
 )
-from .period import FAULT, OK, PERIOD_SIG, REJECTED, no_step, pack, period_kernel
-from .saturation import FCOUNT, FLAGS, INNOV, Q_HAT, TAU, Y_USED, U
+from .period import EVENT, FAULT, OK, PERIOD_SIG, REJECTED, no_step, pack, period_kernel
+from .saturation import CSTATE, FLAGS, INNOV, IVAR, Q_HAT, RIDE, TAU, Y_USED, U
 from .surfaces.base import Surface
 from .surfaces.tracking_error import TrackingError
 
@@ -134,7 +135,7 @@ class ComputedTorqueController(Controller):
         compensation, saturate, effort_limits = self.compensation, self.saturate, self.effort_limits
         self.uses_oracle = bool(oracle)
         self.health_config = health if health is not None else HealthConfig()
-        _check_health(self.health_config)
+        check_config(self.health_config)
         if self.requires_observer and observer is None:
             raise ConfigError(
                 f"{type(self).__name__} needs an observer, e.g. HOSMObserver(robot, dt, L=10.0)"
@@ -152,10 +153,6 @@ class ComputedTorqueController(Controller):
         self.XS = surface.initial_state(robot.dof)
         self.PS = self.PL = np.zeros((0, robot.dof))
         self.HB = np.zeros((NHB, robot.dof))
-        #: the faults of the run since the reset: joint, start and end [s] (None: still in
-        #: fault), and the flags that raised it
-        self.fault_log: list[dict[str, Any]] = []
-        self._open_faults: dict[int, dict[str, Any]] = {}
         self._params_bound = False
         self._kn_period1 = None
         super().__init__(robot, dt, observer, bool(saturate), effort_limits)
@@ -269,15 +266,12 @@ class ComputedTorqueController(Controller):
         )  # fmt: skip
         om, odata, cm, cdata = od.model, od.data, cd.model, cd.data
         tau, u, v, yu = out[TAU], out[U], Z[obs.VELOCITY], out[Y_USED]
-        open_faults = self._open_faults
 
         def period1(y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray) -> Any:
             code = period(
                 Z, yp, aba(om, odata, yp, v, tau), ho, True, y, qd, vd, ad, h, X, XS, out, K, L
             )
             if code == OK:
-                if open_faults:  # (the first healthy period after a fault: log its end)
-                    self._log_faults()
                 t = rnea(cm, cdata, yu, v, u)
                 if sat(t, out):  # (t saturated in place: a new array, returned as it is)
                     return t
@@ -286,11 +280,9 @@ class ComputedTorqueController(Controller):
         return period1
 
     def _reset_states(self, y0: np.ndarray) -> None:
-        self.fault_log.clear()
-        self._open_faults.clear()
         self.X[:] = 0.0
         self.XS[:] = self.surface.initial_state(self.n)
-        _check_health(self.health_config)
+        check_config(self.health_config)
         self.max_gap = float(self.health_config.max_gap)
         self.gap_policy = self.health_config.gap_policy
         self._bind_params()
@@ -309,9 +301,9 @@ class ComputedTorqueController(Controller):
         """After the period kernel: the torque (one RNEA), the fault reaction, or a rejection."""
         if code == REJECTED:
             return False
-        if code == FAULT or self._open_faults:
-            self._log_faults()
-        if code == FAULT:
+        if code & EVENT:
+            self.monitor.pending = True  # (recorded by the update, which knows the period)
+        if code & FAULT and self.health_config.reaction != "stop":
             self._react()
             return True
         out = self.out
@@ -336,9 +328,10 @@ class ComputedTorqueController(Controller):
                 Z[0] = y
                 out[Q_HAT] = y
             return int(code)
-        if not all_finite(y, qd, vd, ad):
-            return REJECTED
         fused = obs.fusable and steps > 0
+        if not all_finite(qd, vd, ad) or not (fused and self.health_config.nonfinite == "ride"
+                                               or all_finite(y)):  # fmt: skip
+            return REJECTED
         if fused:
             obs.advance_held(out[TAU], steps - 1)
             f0 = obs.model_acceleration(out[TAU])
@@ -356,63 +349,45 @@ class ComputedTorqueController(Controller):
     def health_bounds(self) -> HealthBounds:
         """The per-joint bounds and thresholds of the health checks, from the model.
 
-        * ``v_max``: 5 x the URDF velocity limit (1e3 rad/s where none);
-        * ``d_max``, ``w_max``: 10 x the acceleration the effort limit gives at the reference
-          posture, ``effort / M0_jj`` (1e5 rad/s^2 where no limit);
-        * the innovation threshold: ``threshold_factor`` x (the observer's precision at the
-          period + 3 noise + resolution);
-        * ``reject``: 100 x the threshold + 10 x ``v_max`` dt (a jump no joint can make in one
-          period);
-        * ``guard``: :attr:`HealthConfig.windup_guard`.
+        See :func:`~supertwist.control.health.checks.derive_bounds`.
         """
-        cfg, n, dt = self.health_config, self.n, self.dt
-        vl = self.robot.velocity_limits
-        v_max = np.where(np.isfinite(vl), 5.0 * vl, 1e3)
-        q_ref = self.robot.reference_posture
-        m_jj = np.clip(np.diag(self.robot.mass_matrix(q_ref)), 1e-9, None)
-        eff = self.effort_limits
-        d_max = np.where(np.isfinite(eff), 10.0 * eff / m_jj, 1e5)
-        obs = self.observer
-        prec = obs.precision(dt) if obs is not None else np.zeros(n)
-        thr = cfg.threshold_factor * (prec + 3.0 * cfg.noise + cfg.resolution) + 1e-12
-        return HealthBounds(
-            v_max=v_max, d_max=d_max, w_max=d_max.copy(), innovation=thr,
-            reject=100.0 * thr + 10.0 * v_max * dt, quantum=np.full(n, float(cfg.resolution)),
-            guard=np.full(n, float(cfg.windup_guard)), fault_periods=int(cfg.fault_periods),
-        )  # fmt: skip
+        prec = self.observer.precision(self.dt) if self.observer is not None else None
+        return derive_bounds(self.robot, self.dt, self.effort_limits, prec, self.health_config)
 
     @property
     def health(self) -> Health:
-        """The health report of the last period (innovation, flags, status)."""
-        out, nf = self.out, int(self.health_config.fault_periods)
-        reaction = self.health_config.reaction if (out[FCOUNT] >= nf).any() else "none"
-        return Health.from_rows(
-            out[INNOV], self.HB[HB_THR], out[FLAGS], out[FCOUNT], nf, reaction
-        )  # fmt: skip
+        """The health report of the last period (innovation, flags, status, reaction)."""
+        out, cfg = self.out, self.health_config
+        nf, ride = int(cfg.fault_periods), out[RIDE]
+        reaction = "none"
+        if (ride > 0).any():
+            past = (ride >= cfg.periods(cfg.ride_time, self.dt)).any()
+            reaction = cfg.reaction if past else "ride"
+        thr = np.maximum(self.HB[HB_THR], self.HB[HB_KLEARN] * np.sqrt(out[IVAR]))
+        return Health.from_rows(out[INNOV], thr, out[FLAGS], ride, nf, reaction, out[CSTATE])
 
-    def _log_faults(self) -> None:
-        """Log the joints entering or leaving fault this period in :attr:`fault_log`."""
-        nf = int(self.health_config.fault_periods)
-        now = {int(j) for j in np.flatnonzero(self.out[FCOUNT] >= nf)}
-        t, names, open_ = self._t_next(), self.robot.joint_names, self._open_faults
-        for j in sorted(now - set(open_)):
-            flags = int(self.out[FLAGS, j])
-            entry = {"joint": names[j], "start": t, "end": None, "flags": flag_names(flags)}
-            self.fault_log.append(entry)
-            open_[j] = entry
-        for j in sorted(set(open_) - now):
-            open_.pop(j)["end"] = t
+    @property
+    def fault_log(self) -> list[dict[str, Any]]:
+        """The sensor faults since the reset (see :mod:`supertwist.control.health.monitor`)."""
+        return self.monitor.fault_log
+
+    @property
+    def condition_log(self) -> list[dict[str, Any]]:
+        """The plant conditions since the reset (see :mod:`supertwist.control.health.monitor`)."""
+        return self.monitor.condition_log
 
     def _react(self) -> None:
-        """A fault this period: raise, hold the last torque, or gravity compensation only."""
-        reaction = self.health_config.reaction
-        out = self.out
+        """Riding past ride_time, reaction raise (FaultError), hold (the last torque) or gravity."""
+        reaction, out = self.health_config.reaction, self.out
         if reaction == "raise":
+            t = self._t_next()
+            self.monitor.record(t, out)
+            h = self.health
             raise FaultError(
-                f"{self.name}: fault at t = {self._t_next():.6g} s on joint(s) "
-                f"{self.health.faulty_joints}: {self.health.flags}",
-                time=self._t_next(),
-                health=self.health,
+                f"{self.name}: sensor fault at t = {t:.6g} s on joint(s) {h.faulty_joints} "
+                f"(riding on the prediction for {self.health_config.ride_time} s): {h.flags}",
+                time=t,
+                health=h,
                 state=self.estimates,
             )
         if reaction == "gravity":
@@ -426,23 +401,9 @@ class ComputedTorqueController(Controller):
         return self.out[U].copy()
 
 
-def _check_health(cfg: HealthConfig) -> None:
-    if cfg.reaction not in ("raise", "hold", "gravity"):
-        raise ConfigError(
-            f"fault reaction must be 'raise', 'hold' or 'gravity', got {cfg.reaction!r}"
-        )
-    if cfg.gap_policy not in ("reset", "raise"):
-        raise ConfigError(f"gap_policy must be 'reset' or 'raise', got {cfg.gap_policy!r}")
-    for name in ("noise", "resolution", "windup_guard"):
-        v = float(getattr(cfg, name))
-        if not (math.isfinite(v) and v >= 0):
-            raise ConfigError(f"health {name} must be finite and >= 0, got {v}")
-    if not (math.isfinite(cfg.max_gap) and cfg.max_gap > 0):
-        raise ConfigError(f"health max_gap must be finite and > 0 [s], got {cfg.max_gap}")
-    if not (math.isfinite(cfg.threshold_factor) and cfg.threshold_factor > 0):
-        raise ConfigError(f"health threshold_factor must be > 0, got {cfg.threshold_factor}")
-    if int(cfg.fault_periods) < 1:
-        raise ConfigError(f"health fault_periods must be >= 1, got {cfg.fault_periods}")
+def all_finite(*arrays: np.ndarray) -> bool:
+    """True when every entry of every array is finite."""
+    return all(bool(np.isfinite(a).all()) for a in arrays)
 
 
 def _signature(cls: type[ComputedTorqueController]) -> inspect.Signature:

@@ -1,9 +1,11 @@
 """The period kernel of a computed-torque controller, composed from its components.
 
-One call per control period runs, joint by joint: the observer's step and the health checks
-of the new sample (:mod:`supertwist.control.health.checks`), the surface, the law, the clamps of the
-law's integrators, the compensation, and writes the controller's output rows
-(:mod:`supertwist.control.saturation`). It is built by :func:`period_kernel` from the
+One call per control period runs, joint by joint: the health checks of the new sample and the
+observer's step on it, or on its own prediction when the sample is a sensor fault
+(:mod:`supertwist.control.health.kernel`), the surface, the law (its integrators held while the
+joint rides, re-acquires, saturates or is beyond the windup guard), the clamps of the law's
+integrators, the compensation, the plant-condition count, and writes the controller's output
+rows (:mod:`supertwist.control.saturation`). It is built by :func:`period_kernel` from the
 observer's, the surface's and the law's scalar functions (:func:`~supertwist._jit.compose`).
 """
 
@@ -16,24 +18,22 @@ import numpy as np
 
 from .._jit import Kernel, compose, jitable
 from .health.checks import (
-    D_CLAMPED,
-    FAULT_FLAGS,
-    HB_D,
+    GUARDED,
     HB_GUARD,
-    HB_QUANT,
-    HB_REJECT,
-    HB_THR,
-    HB_V,
+    HB_NONFINITE,
+    HB_RIDE,
     HB_W,
-    HIGH_INNOVATION,
-    SAMPLE_REPLACED,
+    REACQUIRED,
+    REACQUIRING,
+    REACTION,
+    RESTARTED,
     SATURATED,
-    V_CLAMPED,
     W_CLAMPED,
 )
-from .saturation import D_HAT, FCOUNT, FLAGS, HOLD, INNOV, Q_HAT, V_HAT, Y_LAST, Y_USED, S, U
+from .health.kernel import accept, clamp, clamps, condition, dropped, ride, sample_fault
+from .saturation import D_HAT, FLAGS, HOLD, Q_HAT, RIDE, STAGE, TRACKED, V_HAT, Y_USED, S, U
 
-__all__ = ["FAULT", "OK", "PERIOD_SIG", "REJECTED", "no_step", "pack", "period_kernel"]
+__all__ = ["EVENT", "FAULT", "OK", "PERIOD_SIG", "REJECTED", "no_step", "pack", "period_kernel"]
 
 
 #: argument types of the period kernel (see :func:`_build_period`)
@@ -48,8 +48,11 @@ PERIOD_SIG = (
 #: the first rows of the observer's, the surface's and the law's constants in K (and K's end)
 L_P, L_V, L_D, L_NCLAMP, L_NFAULT, L_COMP, L_PO, L_PS, L_PL, L_END = range(10)
 
-#: return codes of the period kernel
-REJECTED, OK, FAULT = 0, 1, 2
+#: return codes of the period kernel: REJECTED (a non-finite input, nothing changed), or OK
+#: with the bits FAULT (a joint rides past ride_time: the reaction applies) and EVENT (a joint
+#: entered a fault, reached its reaction, re-acquired, or entered or left a plant condition:
+#: the controller logs it and reshapes the reference)
+REJECTED, OK, FAULT, EVENT = 0, 1, 2, 4
 
 
 @jitable
@@ -58,74 +61,73 @@ def no_step(Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray
 
 
 @jitable
-def _clamp(x: float, bound: float) -> tuple[float, bool]:
-    """(x clipped to [-bound, bound], whether it was clipped)."""
-    if x > bound:
-        return bound, True
-    if x < -bound:
-        return -bound, True
-    return x, False
+def _inputs_ok(
+    y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray, HB: np.ndarray, do_obs: bool
+) -> bool:
+    """The reference is finite, and so is y (or a non-finite sample may ride)."""
+    for j in range(y.shape[0]):
+        if not (math.isfinite(qd[j]) and math.isfinite(vd[j]) and math.isfinite(ad[j])):
+            return False
+        if not math.isfinite(y[j]) and not (do_obs and HB[HB_NONFINITE, j] != 0.0):
+            return False
+    return True
 
 
 @jitable
-def _check_sample(
-    Z: np.ndarray, j: int, y: float, quiet: bool, prow: int, vrow: int, drow: int, ho: float,
-    HB: np.ndarray, out: np.ndarray,
-) -> tuple[float, int]:  # fmt: skip
-    """The health checks of joint j's new sample y after the observer's step.
-
-    Returns the measurement the law uses (y, or the prediction when y is replaced: an absurd
-    jump, or the same raw sample again while the estimate moves) and the flags.
-    """
-    flags = 0
-    innov = abs(y - Z[prow, j])
-    out[INNOV, j] = innov
-    if innov > HB[HB_THR, j]:
-        flags |= HIGH_INNOVATION
-    moves = abs(Z[vrow, j]) * ho > 2.0 * HB[HB_QUANT, j] + 1e-9
-    if innov > HB[HB_REJECT, j] or (quiet and moves):
-        y = Z[prow, j]  # the prediction stands in for the sample
-        flags |= SAMPLE_REPLACED
-    Z[vrow, j], c = _clamp(Z[vrow, j], HB[HB_V, j])
-    if c:
-        flags |= V_CLAMPED
-    Z[drow, j], c = _clamp(Z[drow, j], HB[HB_D, j])
-    if c:
-        flags |= D_CLAMPED
-    return y, flags
+def _ride_code(out: np.ndarray, HB: np.ndarray, j: int, flags: int, nfault: int) -> int:
+    """The return-code bits of joint j's ride and re-acquisition this period."""
+    r = out[RIDE, j]
+    code = 0
+    if HB[HB_RIDE, j] > 0.0 and r >= HB[HB_RIDE, j]:
+        code |= FAULT
+        if r == HB[HB_RIDE, j]:
+            code |= EVENT
+    if r == nfault or flags & REACQUIRED:
+        code |= EVENT
+    return code
 
 
 @jitable
-def _count_faults(
-    out: np.ndarray, j: int, y: float, flags: int, nfault: int, Z: np.ndarray, prow: int,
-    y_prev: np.ndarray,
-) -> bool:  # fmt: skip
-    """Update joint j's fault count; True when it is in fault after this period.
+def _checked(
+    Z: np.ndarray, X: np.ndarray, out: np.ndarray, HB: np.ndarray, j: int,
+    sample: tuple[float, float, float, float], fault: int, rows: tuple[int, int, int],
+    ho: float, nfault: int, nclamp: int,
+) -> tuple[float, float, float, int]:  # fmt: skip
+    """After the observer's step: (the position the law uses, its reference qd and vd, flags).
 
-    The count rises by one per period with a fault flag (up to 2 nfault) and falls by one per
-    clean period; in fault (count >= nfault) a period only counts as clean when the raw
-    measurement changed, so a frozen encoder keeps the fault. A joint leaving the fault restarts
-    its estimates at the measurement (every state row 0, as :meth:`Observer.reset` does, and
-    the position row at y).
+    ``sample``: the raw sample, the reference (qd, vd) and the prediction of the sample. A
+    sensor fault rides on the prediction; a healthy sample is checked and may re-acquire (the
+    reference then starts at the measurement; after a restart beyond the guard the law's
+    integrators restart too). The estimates are clamped.
     """
-    fc = out[FCOUNT, j]
-    if fc == 0.0 and not flags & FAULT_FLAGS:  # the common case: healthy, and no count to undo
-        out[Y_LAST, j] = y
-        return False
-    was = fc >= nfault
-    if flags & FAULT_FLAGS:
-        fc = min(fc + 1.0, 2.0 * nfault)
-    elif not was or y != out[Y_LAST, j]:
-        fc = max(fc - 1.0, 0.0)
-    out[FCOUNT, j] = fc
-    out[Y_LAST, j] = y
-    now = fc >= nfault
-    if was and not now:  # restart joint j's estimates as a reset does: every row 0, q_hat = y
-        for r in range(Z.shape[0]):
-            Z[r, j] = 0.0
-        Z[prow, j] = y
-        y_prev[j] = y
-    return now
+    y, qd, vd, pred = sample
+    prow, vrow, drow = rows
+    if fault:
+        y, flags = ride(Z, j, y, fault, out, prow), fault
+    else:
+        flags = accept(Z, j, y, abs(y - pred), out, HB, rows, ho, nfault)
+        if flags & (REACQUIRING | REACQUIRED):
+            qd, vd = y, Z[vrow, j]
+        if flags & RESTARTED:
+            for r in range(nclamp):
+                X[r, j] = 0.0
+    return y, qd, vd, flags | clamps(Z, j, vrow, drow, HB)
+
+
+@jitable
+def _hold(out: np.ndarray, HB: np.ndarray, j: int, e: float, flags: int) -> tuple[int, bool]:
+    """(flags, whether the law's integrators hold): saturated, beyond the guard, riding."""
+    if out[HOLD, j] != 0.0:
+        flags |= SATURATED
+    g = HB[HB_GUARD, j]
+    if g > 0.0 and abs(e) > g:
+        flags |= GUARDED
+    else:
+        out[TRACKED, j] = 1.0
+    if HB[HB_RIDE, j] > 0.0 and out[RIDE, j] >= HB[HB_RIDE, j]:
+        flags |= REACTION
+    riding = out[RIDE, j] > 0.0 or out[STAGE, j] > 0.0 or (flags & REACQUIRED) != 0
+    return flags, out[HOLD, j] != 0.0 or (flags & GUARDED) != 0 or riding
 
 
 def pack(
@@ -164,53 +166,47 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
         ``Z, y_prev``: the observer's state and previous sample; ``f0``: the nominal forward
         dynamics; ``ho``, ``h``: the observer's step and the time since the last period; ``X``:
         the law's state; ``XS``: the surface's state; ``out``: the output rows; ``K``, ``L``:
-        the constants and their layout
-        (:func:`pack`). Returns REJECTED (a non-finite input; nothing changed), OK, or FAULT
-        (some joint has had a fault flag for nfault periods).
+        the constants and their layout (:func:`pack`). Returns REJECTED (a non-finite input;
+        nothing changed) or OK with the bits FAULT and EVENT.
         """
-        n = y.shape[0]
-        for j in range(n):
-            if not (
-                math.isfinite(y[j])
-                and math.isfinite(qd[j])
-                and math.isfinite(vd[j])
-                and math.isfinite(ad[j])
-            ):
-                return REJECTED
         prow, vrow, drow, nclamp, nfault = L[L_P], L[L_V], L[L_D], L[L_NCLAMP], L[L_NFAULT]
-        comp = L[L_COMP] != 0
         HB, PO = K[: L[L_PO]], K[L[L_PO] : L[L_PS]]
+        if not _inputs_ok(y, qd, vd, ad, HB, do_obs):
+            return REJECTED
+        comp = L[L_COMP] != 0
         PS, PL = K[L[L_PS] : L[L_PL]], K[L[L_PL] : L[L_END]]
+        drop = do_obs and dropped(Z, y, out, HB, prow, vrow, ho)
         code = OK
-        for j in range(n):
-            yj, flags = y[j], 0
+        for j in range(y.shape[0]):
+            yj, qdj, vdj, flags = y[j], qd[j], vd[j], 0
             if do_obs:
-                quiet = yj == out[Y_LAST, j]  # the same raw sample as the last one
-                obs_step(Z, j, y_prev[j], yj, f0[j], PO, ho)
-                yj, flags = _check_sample(Z, j, yj, quiet, prow, vrow, drow, ho, HB, out)
+                pred = Z[prow, j] + ho * Z[vrow, j]  # (the sample the prediction expects)
+                fault = sample_fault(out, HB, j, yj, qdj, pred, ho, drop)
+                obs_step(Z, j, y_prev[j], pred if fault else yj, f0[j], PO, ho)
+                yj, qdj, vdj, flags = _checked(
+                    Z, X, out, HB, j, (yj, qdj, vdj, pred), fault, (prow, vrow, drow), ho,
+                    nfault, nclamp,
+                )  # fmt: skip
                 y_prev[j] = yj
-            e = yj - qd[j]
-            ev = Z[vrow, j] - vd[j]
+                code |= _ride_code(out, HB, j, flags, nfault)
+            e = yj - qdj
+            ev = Z[vrow, j] - vdj
             advance(e, ev, PS, j, XS, h)
             s, ds, drift = surface(e, ev, PS, j, XS)
-            g = HB[HB_GUARD, j]
-            if out[HOLD, j] != 0.0:
-                flags |= SATURATED
-            in_fault = out[FCOUNT, j] >= nfault
-            hold = out[HOLD, j] != 0.0 or (g > 0.0 and abs(e) > g) or in_fault
+            flags, hold = _hold(out, HB, j, e, flags)
             u, s_law = law(X, j, e, ev, s, ds, drift, ad[j], h, hold, PL)
             for r in range(nclamp):
-                X[r, j], c = _clamp(X[r, j], HB[HB_W, j])
+                X[r, j], c = clamp(X[r, j], HB[HB_W, j])
                 if c:
                     flags |= W_CLAMPED
-            if comp:
+            if comp and not flags & GUARDED:  # (beyond the guard: no compensation either)
                 u = u - Z[drow, j]
             out[S, j] = s_law
             out[U, j] = u
             out[Y_USED, j] = yj
             out[FLAGS, j] = flags
-            if _count_faults(out, j, y[j], flags, nfault, Z, prow, y_prev):
-                code = FAULT
+            if condition(out, j, flags, nfault):
+                code |= EVENT
             out[Q_HAT, j] = Z[prow, j]
             out[V_HAT, j] = Z[vrow, j]
             out[D_HAT, j] = Z[drow, j]

@@ -15,20 +15,32 @@ import numpy as np
 from .._jit import jitable, kernel
 
 __all__ = [
+    "CBITS",
+    "CCOUNT",
+    "CSTATE",
+    "CAUSE",
     "D_HAT",
     "FCOUNT",
     "FLAGS",
     "HI",
     "HOLD",
     "INNOV",
+    "IVAR",
     "LO",
     "NROWS",
+    "NQ",
     "NSIGNALS",
+    "QEFF",
+    "QREF",
     "Q_HAT",
+    "RIDE",
     "S",
+    "STAGE",
     "TAU",
+    "TRACKED",
     "U",
     "V_HAT",
+    "Y_ACC",
     "Y_LAST",
     "Y_USED",
     "clip_torque",
@@ -37,10 +49,17 @@ __all__ = [
 
 #: rows of a controller's output matrix: the estimates (q_hat, v_hat, d_hat), the sliding
 #: variable, the torque, the acceleration u, the hold (saturated) flag, the torque limits, and
-#: the health rows: the measurement the law used, the innovation |y - q_hat|, the flags and
-#: the count of consecutive faulty periods (supertwist.control.health.checks)
-Q_HAT, V_HAT, D_HAT, S, TAU, U, HOLD, LO, HI, Y_USED, INNOV, FLAGS, FCOUNT, Y_LAST = range(14)
-NROWS = 14
+#: the health rows (supertwist.control.health): the measurement the law used, the innovation
+#: |y - q_hat|, the flags, the periods riding on the prediction (RIDE, also FCOUNT), the last
+#: raw sample, the last accepted one, the periods it has repeated, the reference when it last
+#: changed, the learned quantum and innovation variance, the re-acquisition stage, the flags
+#: that started the ride, the plant condition's count, state (1: in it) and flags, and 1 once
+#: the joint has tracked within the windup guard since the reset
+Q_HAT, V_HAT, D_HAT, S, TAU, U, HOLD, LO, HI, Y_USED, INNOV, FLAGS, RIDE, Y_LAST = range(14)
+Y_ACC, NQ, QREF, QEFF, IVAR, STAGE, CAUSE, CCOUNT, CSTATE, CBITS, TRACKED = range(14, 25)
+#: the ride's length (the name of earlier releases: consecutive faulty periods)
+FCOUNT = RIDE
+NROWS = 25
 #: the first rows, the signals a simulation records: q_hat, v_hat, d_hat, s, tau
 NSIGNALS = 5
 

@@ -1,0 +1,276 @@
+"""The health checks of one joint in one period: scalar functions the period kernel calls.
+
+Per joint j, in the order :func:`~supertwist.control.period.period_kernel` calls them:
+
+1. :func:`sample_fault`, before the observer's step: is the raw sample a sensor fault (non-finite,
+   absurd, stale)? It also keeps the sample's history (the last raw sample, how many periods it
+   has repeated, the reference when it last changed, the smallest step seen: the learned
+   quantum).
+2. the observer's step, on the sample, or on its own prediction when it rides
+   (:func:`ride`);
+3. :func:`accept` for a healthy sample: the innovation against its threshold
+   (:func:`threshold`, learned), and the re-acquisition after a ride (stage 1: the estimate at
+   the measurement; stage 2, at the next sample: the velocity from the two fresh samples, every
+   other state row restarted as a reset does, the disturbance estimate kept);
+4. :func:`clamps` of the velocity and disturbance estimates;
+5. after the law, :func:`condition`: a plant-condition flag held for ``fault_periods`` periods
+   enters a condition, as many clean periods leave it.
+
+The rows they read and write are the health rows of the controller's output matrix
+(:mod:`supertwist.control.saturation`) and the bounds of :class:`~.checks.HealthBounds`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from ..._jit import jitable
+from ..saturation import (
+    CAUSE,
+    CBITS,
+    CCOUNT,
+    CSTATE,
+    FLAGS,
+    INNOV,
+    IVAR,
+    NQ,
+    QEFF,
+    QREF,
+    RIDE,
+    STAGE,
+    TRACKED,
+    Y_ACC,
+    Y_LAST,
+)
+from .checks import (
+    ABSURD_SAMPLE,
+    D_CLAMPED,
+    GUARDED,
+    HB_D,
+    HB_KLEARN,
+    HB_LEARN,
+    HB_MSTALE,
+    HB_NSTALE,
+    HB_QUANT,
+    HB_REJECT,
+    HB_THR,
+    HB_V,
+    HIGH_INNOVATION,
+    NONFINITE_SAMPLE,
+    PLANT_FLAGS,
+    REACQUIRED,
+    REACQUIRING,
+    RESTARTED,
+    SAMPLE_REPLACED,
+    STALE_SAMPLE,
+    V_CLAMPED,
+)
+
+__all__ = [
+    "accept",
+    "clamp",
+    "clamps",
+    "condition",
+    "dropped",
+    "quantum",
+    "ride",
+    "sample_fault",
+    "threshold",
+]
+
+
+@jitable
+def clamp(x: float, bound: float) -> tuple[float, bool]:
+    """(x clipped to [-bound, bound], whether it was clipped)."""
+    if x > bound:
+        return bound, True
+    if x < -bound:
+        return -bound, True
+    return x, False
+
+
+@jitable
+def threshold(out: np.ndarray, HB: np.ndarray, j: int) -> float:
+    """Joint j's innovation threshold [rad]: the static one, or the learned one where larger."""
+    return max(HB[HB_THR, j], HB[HB_KLEARN, j] * math.sqrt(out[IVAR, j]))
+
+
+@jitable
+def quantum(out: np.ndarray, HB: np.ndarray, j: int) -> float:
+    """Joint j's encoder quantum [rad]: the declared one, or the smallest step seen if larger."""
+    return max(HB[HB_QUANT, j], out[QEFF, j])
+
+
+@jitable
+def dropped(
+    Z: np.ndarray, y: np.ndarray, out: np.ndarray, HB: np.ndarray, prow: int, vrow: int,
+    ho: float,
+) -> bool:  # fmt: skip
+    """A dropped packet: every joint's sample repeats, one joint's prediction moves.
+
+    Moves: by more than two quanta and its innovation threshold in this period.
+    """
+    n = y.shape[0]
+    if n < 2:
+        return False
+    for j in range(n):
+        if not y[j] == out[Y_LAST, j]:  # (a NaN is not a repeat)
+            return False
+    for j in range(n):
+        move = abs(Z[prow, j] + ho * Z[vrow, j] - y[j])
+        if move > 2.0 * quantum(out, HB, j) + threshold(out, HB, j):
+            return True
+    return False
+
+
+@jitable
+def sample_fault(
+    out: np.ndarray, HB: np.ndarray, j: int, y: float, qd: float, pred: float, ho: float,
+    drop: bool,
+) -> int:  # fmt: skip
+    """The sensor-fault flags of joint j's raw sample y (0: healthy); keeps its history.
+
+    Non-finite; absurd (further from the last accepted sample than ``reject`` plus ``v_max``
+    times the periods ridden since); stale (a dropped packet, the same sample again during a
+    ride, or repeated for ``stale_periods`` while both the reference ``qd`` moved by more than
+    ``stale_counts`` quanta plus the innovation threshold since it last changed and the
+    prediction ``pred`` of this sample is further than two quanta plus the threshold from it).
+    """
+    last = out[Y_LAST, j]
+    out[Y_LAST, j] = y
+    if not math.isfinite(y):
+        return NONFINITE_SAMPLE | SAMPLE_REPLACED
+    fresh = y != last
+    if fresh:
+        if math.isfinite(last):  # the learned quantum: the smallest step seen
+            step = abs(y - last)
+            if out[QEFF, j] == 0.0 or step < out[QEFF, j]:
+                out[QEFF, j] = step
+        out[NQ, j] = 0.0
+        out[QREF, j] = qd
+    else:
+        out[NQ, j] += 1.0
+        if out[QREF, j] != out[QREF, j]:  # (NaN after a reset: the first reference)
+            out[QREF, j] = qd
+    ridden = out[RIDE, j]
+    if abs(y - out[Y_ACC, j]) > HB[HB_REJECT, j] + HB[HB_V, j] * ho * ridden:
+        return ABSURD_SAMPLE | SAMPLE_REPLACED
+    if drop or (ridden > 0.0 and not fresh):
+        return STALE_SAMPLE | SAMPLE_REPLACED
+    ns = HB[HB_NSTALE, j]
+    if ns > 0.0 and out[NQ, j] >= ns:
+        q, thr = quantum(out, HB, j), threshold(out, HB, j)
+        if abs(qd - out[QREF, j]) > HB[HB_MSTALE, j] * q + thr and abs(pred - y) > 2.0 * q + thr:
+            return STALE_SAMPLE | SAMPLE_REPLACED
+    return 0
+
+
+@jitable
+def ride(Z: np.ndarray, j: int, y: float, flags: int, out: np.ndarray, prow: int) -> float:
+    """Joint j rides on the prediction this period (after the observer's step on it).
+
+    Returns the predicted position, which the law uses; counts the ride and keeps the flags
+    that started it.
+    """
+    if out[RIDE, j] == 0.0 and out[STAGE, j] == 0.0:
+        out[CAUSE, j] = float(flags)
+    out[RIDE, j] += 1.0
+    out[STAGE, j] = 0.0
+    yu = Z[prow, j]
+    out[INNOV, j] = abs(y - yu)
+    return yu
+
+
+@jitable
+def accept(
+    Z: np.ndarray, j: int, y: float, drift: float, out: np.ndarray, HB: np.ndarray,
+    rows: tuple[int, int, int], ho: float, nfault: int,
+) -> int:  # fmt: skip
+    """A healthy sample y of joint j, after the observer's step on it: flags.
+
+    The innovation against :func:`threshold` (hysteresis: a flag clears below half of it), the
+    learned innovation scale, and the re-acquisition after a ride (``drift``: the sample's
+    distance from the prediction): a ride of ``nfault`` periods or more, or a drift beyond the
+    threshold, restarts the estimates at the measurement over the next two samples.
+    """
+    prow, vrow, drow = rows
+    flags = 0
+    innov = abs(y - Z[prow, j])
+    out[INNOV, j] = innov
+    thr = threshold(out, HB, j)
+    last = int(out[FLAGS, j])
+    was = (last & HIGH_INNOVATION) != 0
+    alarm = innov > (0.5 * thr if was else thr)
+    if alarm:
+        flags |= HIGH_INNOVATION
+    ridden, stage = out[RIDE, j], out[STAGE, j]
+    rate = HB[HB_LEARN, j]
+    if rate > 0.0 and ridden == 0.0 and stage == 0.0:  # (ten times slower while flagged)
+        out[IVAR, j] += (0.1 * rate if alarm else rate) * (innov * innov - out[IVAR, j])
+    if ridden > 0.0:  # the first healthy sample after a ride
+        out[RIDE, j] = 0.0
+        if ridden >= nfault or drift > thr:
+            Z[prow, j] = y
+            out[STAGE, j] = 1.0
+            flags |= REACQUIRING
+    elif stage > 0.0:  # the second: the velocity from the two fresh samples
+        v = (y - out[Y_ACC, j]) / ho
+        d = Z[drow, j] if stage == 1.0 else 0.0  # (a restart beyond the guard: d_hat 0)
+        for r in range(Z.shape[0]):
+            Z[r, j] = 0.0
+        Z[prow, j], Z[vrow, j], Z[drow, j] = y, v, d
+        out[STAGE, j] = 0.0
+        flags |= REACQUIRED if stage == 1.0 else REACQUIRED | RESTARTED
+    elif alarm and last & GUARDED and out[TRACKED, j] != 0.0:  # (pushed or held off: restart)
+        Z[prow, j] = y
+        out[STAGE, j] = 2.0
+        flags |= REACQUIRING
+    out[Y_ACC, j] = y
+    return flags
+
+
+@jitable
+def clamps(Z: np.ndarray, j: int, vrow: int, drow: int, HB: np.ndarray) -> int:
+    """Clamp joint j's velocity and disturbance estimates to their bounds: flags."""
+    flags = 0
+    Z[vrow, j], c = clamp(Z[vrow, j], HB[HB_V, j])
+    if c:
+        flags |= V_CLAMPED
+    Z[drow, j], c = clamp(Z[drow, j], HB[HB_D, j])
+    if c:
+        flags |= D_CLAMPED
+    return flags
+
+
+@jitable
+def condition(out: np.ndarray, j: int, flags: int, nfault: int) -> bool:
+    """Joint j's plant condition after this period's flags; True when it entered or left one.
+
+    A plant-condition flag (:data:`~.checks.PLANT_FLAGS`) in ``nfault`` consecutive periods
+    enters it; ``nfault`` consecutive periods without one leave it. Row CBITS collects the
+    flags seen since the streak that entered it began.
+    """
+    cf = flags & PLANT_FLAGS
+    if out[CSTATE, j] == 0.0:
+        if cf == 0:
+            out[CCOUNT, j] = 0.0
+            return False
+        if out[CCOUNT, j] == 0.0:
+            out[CBITS, j] = 0.0
+        out[CCOUNT, j] += 1.0
+        out[CBITS, j] = float(int(out[CBITS, j]) | cf)
+        if out[CCOUNT, j] >= nfault:
+            out[CSTATE, j], out[CCOUNT, j] = 1.0, 0.0
+            return True
+        return False
+    if cf != 0:
+        out[CCOUNT, j] = 0.0
+        out[CBITS, j] = float(int(out[CBITS, j]) | cf)
+        return False
+    out[CCOUNT, j] += 1.0
+    if out[CCOUNT, j] >= nfault:
+        out[CSTATE, j], out[CCOUNT, j] = 0.0, 0.0
+        return True
+    return False
