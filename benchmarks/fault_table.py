@@ -35,7 +35,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
-import tomllib
+import sys
 import warnings
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -53,6 +53,11 @@ from supertwist.control.health.checks import (
 )
 from supertwist.control.saturation import FLAGS
 from supertwist.sim.plants import make_plant
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
 
 #: fault start [s] per scenario, and each case's length [s]
 T0 = {"paper": 4.0, "panda": 2.0}
@@ -187,6 +192,7 @@ def fault_row(name: str, case: str, j: int) -> dict[str, Any]:
     after = t >= t0
     kind = PLANT_FLAGS if case == "joint blocked" else SAMPLE_REPLACED
     hit = np.flatnonzero(after & (r.flags & kind).any(axis=1).astype(bool))
+    alarm = np.flatnonzero(after & (r.flags & HIGH_INNOVATION).any(axis=1).astype(bool))
     pre = r.err[(t >= t0 - 0.5) & (t < t0)].max()
     bad = np.flatnonzero((t >= t0 + dur) & (r.err > 10 * pre))
     back = t[bad[-1]] + dt - (t0 + dur) if bad.size else 0.0
@@ -202,6 +208,7 @@ def fault_row(name: str, case: str, j: int) -> dict[str, Any]:
     return {
         "scenario": name, "case": case, "joint": sc.robot.joint_names[j],
         "detected_ms": (t[hit[0]] - t0) * 1e3 if hit.size else None,
+        "innovation_ms": (t[alarm[0]] - t0) * 1e3 if alarm.size else None,
         "logged_ms": None if logged is None else (logged - t0) * 1e3,
         "reaction_s": (min(react) - t0) if react else None,
         "reacquired_ms": (max(reacq) - t0 - dur) * 1e3 if reacq else None,
@@ -218,10 +225,10 @@ def _fmt(x: Any, spec: str) -> str:
 
 def faults(scenarios: list[str]) -> None:
     """Print the detection-delay and recovery table."""
-    print("| scenario | fault | detected [ms] | logged [ms] | reaction [s] | re-acquired [ms] "
-          "| error before [rad] | max during [rad] | back < 10x before [s] | max \\|tau\\|/limit "
-          "| feedback off |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| scenario | fault | detected [ms] | innovation flagged [ms] | logged [ms] | reaction "
+          "[s] | re-acquired [ms] | error before [rad] | max during [rad] | back < 10x before [s] "
+          "| max \\|tau\\|/limit | feedback off |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in scenarios:
         joints = {"one encoder frozen": [0, 1] if name == "panda" else [0]}
         for case in CASES:
@@ -230,7 +237,7 @@ def faults(scenarios: list[str]) -> None:
                 what = case if case in ("every encoder frozen", "dropout of every joint") else (
                     f"{case} ({r['joint']})")  # fmt: skip
                 print(f"| {name} | {what} | {_fmt(r['detected_ms'], '.1f')} | "
-                      f"{_fmt(r['logged_ms'], '.1f')} | {_fmt(r['reaction_s'], '.2f')} | "
+                      f"{_fmt(r['innovation_ms'], '.1f')} | {_fmt(r['logged_ms'], '.1f')} | {_fmt(r['reaction_s'], '.2f')} | "
                       f"{_fmt(r['reacquired_ms'], '.1f')} | {r['pre']:.2g} | {r['during']:.3g} "
                       f"| {r['back_s']:.2f} | {r['peak']:.2f} | "
                       f"{'yes' if r['feedback_off'] else 'no'} |", flush=True)  # fmt: skip
@@ -297,8 +304,10 @@ def alarms(draws: int, workers: int) -> None:
     base = tomllib.loads(sc.to_toml())
     specs = parse_vary(VARY)
     over = [make_draw(base, specs, 0, i, sc.robot.dof).overrides for i in range(draws)]
-    print("| plant | threshold | runs | runs with a false ride | periods replaced | runs with a "
-          "fault | latched | periods flagged after 1 s | worst-joint rms p50 / max [rad] |")
+    print(
+        "| plant | threshold | runs | runs with a false ride | periods replaced | runs with a "
+        "fault | latched | periods flagged after 1 s | worst-joint rms p50 / max [rad] |"
+    )
     print("|---|---|---|---|---|---|---|---|---|")
     for learn, label in ((1.0, "learned"), (0.0, "static")):
         with ProcessPoolExecutor(workers) as pool:

@@ -33,6 +33,7 @@ from .saturation import (
     NSIGNALS,
     Q_HAT,
     QREF,
+    RSINCE,
     SATURATE_SIG,
     TAU,
     V_HAT,
@@ -210,6 +211,7 @@ class Controller(ABC):
         out[HI + 1 :] = 0.0
         out[Y_LAST] = out[Y_USED] = out[Y_ACC] = y0
         out[QREF] = np.nan  # (the first reference: set by the first checked period)
+        out[RSINCE] = np.inf
         self.Z_oracle[:] = 0.0
         self.Z_oracle[0] = y0
         self._oracle_fed = False
@@ -264,7 +266,7 @@ class Controller(ABC):
             if steps > 1:
                 steps = self._gap(k, steps, y)
         qt, vt, mon = qd, vd, self.monitor
-        if self.blend.on or mon.hold is not None:
+        if self.blend.on or mon.active:
             qd, vd, ad = self._reference(k, y, qd, vd, ad)
         p1 = self._kn_period1
         if steps == 1 and p1 is not None:
@@ -278,7 +280,7 @@ class Controller(ABC):
         self._k_last = k
         self._started = True
         if mon.pending:  # (a fault's or a condition's event this period: record, reshape)
-            mon.after_period(self._t0 + k * self.dt, k, self.out, self.blend, (qt, vt), (qd, vd))
+            mon.after_period(self._t0 + k * self.dt, k, self.out, (qt, vt), (qd, vd))
         return tau  # type: ignore[no-any-return]
 
     def advance(
@@ -294,7 +296,7 @@ class Controller(ABC):
             The torque buffer [N m] (valid until the next period; copy it to keep it).
         """
         k, qt, vt, mon = self._k_last + steps, qd, vd, self.monitor
-        if self.blend.on or mon.hold is not None:
+        if self.blend.on or mon.active:
             qd, vd, ad = self._reference(k, y, qd, vd, ad)
         p1 = self._kn_period1
         if steps == 1 and p1 is not None:
@@ -305,15 +307,17 @@ class Controller(ABC):
         self._k_last = k
         self._started = True
         if mon.pending:
-            mon.after_period(self._t0 + k * self.dt, k, self.out, self.blend, (qt, vt), (qd, vd))
+            mon.after_period(self._t0 + k * self.dt, k, self.out, (qt, vt), (qd, vd))
         return self._tau_row
 
     def _reference(
         self, k: int, y: np.ndarray, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The reference of period k: the trajectory, or the stop's rest, through the blend."""
-        qd, vd, ad = self.monitor.shape(qd, vd, ad)
-        return self.blend.apply(k, y, qd, vd, ad) if self.blend.on else (qd, vd, ad)
+        """The reference of period k: the start blend, then the health monitor's changes."""
+        mon = self.monitor
+        if self.blend.on and mon.hold is None:
+            qd, vd, ad = self.blend.apply(k, y, qd, vd, ad)
+        return mon.shape(k, qd, vd, ad) if mon.active else (qd, vd, ad)
 
     def signals(self) -> np.ndarray:
         """The fast-step protocol's live signals: rows q_hat, v_hat, d_hat, s, tau, (5, n).

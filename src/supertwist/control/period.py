@@ -27,10 +27,19 @@ from .health.checks import (
     REACQUIRING,
     REACTION,
     RESTARTED,
+    RESUMED,
     SATURATED,
     W_CLAMPED,
 )
-from .health.kernel import accept, clamp, clamps, condition, dropped, ride, sample_fault
+from .health.kernel import (
+    accept,
+    clamp,
+    clamps,
+    condition,
+    dropped,
+    ride,
+    sample_fault,
+)
 from .saturation import D_HAT, FLAGS, HOLD, Q_HAT, RIDE, STAGE, TRACKED, V_HAT, Y_USED, S, U
 
 __all__ = ["EVENT", "FAULT", "OK", "PERIOD_SIG", "REJECTED", "no_step", "pack", "period_kernel"]
@@ -82,7 +91,7 @@ def _ride_code(out: np.ndarray, HB: np.ndarray, j: int, flags: int, nfault: int)
         code |= FAULT
         if r == HB[HB_RIDE, j]:
             code |= EVENT
-    if r == nfault or flags & REACQUIRED:
+    if r == nfault or flags & (REACQUIRED | RESUMED):
         code |= EVENT
     return code
 
@@ -105,8 +114,8 @@ def _checked(
     if fault:
         y, flags = ride(Z, j, y, fault, out, prow), fault
     else:
-        flags = accept(Z, j, y, abs(y - pred), out, HB, rows, ho, nfault)
-        if flags & (REACQUIRING | REACQUIRED):
+        flags = accept(Z, j, y, qd, abs(y - pred), out, HB, rows, ho, nfault)
+        if flags & (REACQUIRING | REACQUIRED):  # (the reference at the measurement)
             qd, vd = y, Z[vrow, j]
         if flags & RESTARTED:
             for r in range(nclamp):
@@ -199,7 +208,7 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
                 X[r, j], c = clamp(X[r, j], HB[HB_W, j])
                 if c:
                     flags |= W_CLAMPED
-            if comp and not flags & GUARDED:  # (beyond the guard: no compensation either)
+            if comp:
                 u = u - Z[drow, j]
             out[S, j] = s_law
             out[U, j] = u

@@ -34,6 +34,7 @@ __all__ = [
     "QREF",
     "Q_HAT",
     "RIDE",
+    "RSINCE",
     "S",
     "STAGE",
     "TAU",
@@ -53,13 +54,15 @@ __all__ = [
 #: |y - q_hat|, the flags, the periods riding on the prediction (RIDE, also FCOUNT), the last
 #: raw sample, the last accepted one, the periods it has repeated, the reference when it last
 #: changed, the learned quantum and innovation variance, the re-acquisition stage, the flags
-#: that started the ride, the plant condition's count, state (1: in it) and flags, and 1 once
-#: the joint has tracked within the windup guard since the reset
+#: that started the ride, the plant condition's count, state (1: in it) and flags, 1 once the
+#: joint has tracked within the windup guard since the reset, and the time since its last
+#: restart beyond the guard [s]
 Q_HAT, V_HAT, D_HAT, S, TAU, U, HOLD, LO, HI, Y_USED, INNOV, FLAGS, RIDE, Y_LAST = range(14)
 Y_ACC, NQ, QREF, QEFF, IVAR, STAGE, CAUSE, CCOUNT, CSTATE, CBITS, TRACKED = range(14, 25)
+RSINCE = 25
 #: the ride's length (the name of earlier releases: consecutive faulty periods)
 FCOUNT = RIDE
-NROWS = 25
+NROWS = 26
 #: the first rows, the signals a simulation records: q_hat, v_hat, d_hat, s, tau
 NSIGNALS = 5
 

@@ -55,6 +55,7 @@ __all__ = [
     "REACQUIRING",
     "REACTION",
     "RESTARTED",
+    "RESUMED",
     "SAMPLE_REPLACED",
     "SATURATED",
     "SENSOR_FLAGS",
@@ -74,7 +75,7 @@ __all__ = [
 #: and the fault handling's own stages
 V_CLAMPED, D_CLAMPED, W_CLAMPED, HIGH_INNOVATION, SAMPLE_REPLACED, SATURATED = 1, 2, 4, 8, 16, 32
 STALE_SAMPLE, ABSURD_SAMPLE, NONFINITE_SAMPLE, GUARDED = 64, 128, 256, 512
-REACQUIRING, REACQUIRED, REACTION, RESTARTED = 1024, 2048, 4096, 8192
+REACQUIRING, REACQUIRED, REACTION, RESTARTED, RESUMED = 1024, 2048, 4096, 8192, 16384
 #: a sensor fault: the sample was replaced by the prediction (and why)
 SENSOR_FLAGS = SAMPLE_REPLACED | STALE_SAMPLE | ABSURD_SAMPLE | NONFINITE_SAMPLE
 #: the sensor-fault flags (the name of earlier releases)
@@ -85,11 +86,13 @@ PLANT_FLAGS = D_CLAMPED | W_CLAMPED | SATURATED | GUARDED
 #: rows of the bounds matrix the kernel reads: the clamps (v_hat, d_hat, the law's
 #: integrator), the static innovation threshold, the absurd-jump allowance, the declared
 #: quantum, the windup guard, the stale test (periods, counts), the ride's length [periods],
-#: the learning rate of the innovation scale [1/period] and its factor, and 1 where a
-#: non-finite sample rides
+#: the learning rate of the innovation scale [1/period] and its factor, 1 where a non-finite
+#: sample rides, the drift beyond which a ride ends in a re-acquisition [rad], and the time of
+#: the governor's blend back [s]
 HB_V, HB_D, HB_W, HB_THR, HB_REJECT, HB_QUANT, HB_GUARD = range(7)
-HB_NSTALE, HB_MSTALE, HB_RIDE, HB_LEARN, HB_KLEARN, HB_NONFINITE = range(7, 13)
-NHB = 13
+HB_NSTALE, HB_MSTALE, HB_RIDE, HB_LEARN, HB_KLEARN, HB_NONFINITE, HB_DRIFT = range(7, 14)
+HB_TBLEND = 14
+NHB = 15
 
 Status = Literal["ok", "degraded", "fault"]
 Reaction = Literal["stop", "raise", "hold", "gravity"]
@@ -109,6 +112,7 @@ _FLAG_NAMES = {
     REACQUIRED: "measurement re-acquired (estimates restarted, reference blended back)",
     REACTION: "riding past ride_time: the fault reaction applies",
     RESTARTED: "estimates and integrator restarted at the measurement (beyond the windup guard)",
+    RESUMED: "measurement resumed (the prediction had not drifted off)",
 }
 
 
@@ -137,6 +141,9 @@ class HealthBounds:
         learn_rate: the innovation scale's learning rate [1/period] (0: a fixed threshold).
         learn_factor: the learned threshold is this many times the rms innovation.
         nonfinite: 1 where a non-finite sample rides on the prediction (0: it is rejected).
+        reacquire_drift: a ride ending with the sample further than this from the prediction
+            re-acquires [rad]; nearer, the joint resumes.
+        blend_time: the error governor's blend back into the trajectory [s].
         fault_periods: a ride this long is a fault (and a plant condition this long is
             logged).
     """
@@ -154,6 +161,8 @@ class HealthBounds:
     learn_rate: float = 1e-3
     learn_factor: float = 6.0
     nonfinite: float = 0.0
+    reacquire_drift: float = 0.01
+    blend_time: float = 1.0
     fault_periods: int = 100
 
     def matrix(self) -> np.ndarray:
@@ -162,7 +171,8 @@ class HealthBounds:
         rows = [self.v_max, self.d_max, self.w_max, self.innovation, self.reject, self.quantum,
                 self.guard]  # fmt: skip
         scalars = (self.stale_periods, self.stale_counts, self.ride_periods, self.learn_rate,
-                   self.learn_factor, self.nonfinite)  # fmt: skip
+                   self.learn_factor, self.nonfinite, self.reacquire_drift,
+                   self.blend_time)  # fmt: skip
         rows += [np.full(n, float(x)) for x in scalars]
         return np.ascontiguousarray(np.array(rows, dtype=np.float64))
 
@@ -195,6 +205,9 @@ class HealthConfig:
         stop_time: the reference's deceleration to rest in the ``"stop"`` reaction [s].
         reacquire_time: the blend of the reference from the re-acquired measurement back into
             the trajectory [s] (0: none).
+        reacquire_drift: when the samples are healthy again, a joint whose sample is further
+            than this from its prediction re-acquires (estimates restarted, reference blended
+            back) [rad]; nearer, it resumes (the observer corrects itself, no blend).
         nonfinite: a non-finite sample: ``"reject"`` (``update`` raises
             :class:`~supertwist.ConfigError`, nothing changed) or ``"ride"`` (a sensor fault of
             that joint: it rides on the prediction).
@@ -217,7 +230,8 @@ class HealthConfig:
     ride_time: float = 0.5
     reaction: Reaction = "stop"
     stop_time: float = 0.5
-    reacquire_time: float = 1.0
+    reacquire_time: float = 0.75
+    reacquire_drift: float = 0.01
     nonfinite: Literal["reject", "ride"] = "reject"
     windup_guard: float = 0.1
     max_gap: float = 0.1
@@ -279,7 +293,7 @@ def check_config(cfg: HealthConfig) -> None:
             what = "fault reaction" if name == "reaction" else f"health {name}"
             raise ConfigError(f"{what} must be one of {names}, got {getattr(cfg, name)!r}")
     for name in ("noise", "resolution", "windup_guard", "learn_time", "stale_time",
-                 "stale_counts", "stop_time", "reacquire_time"):  # fmt: skip
+                 "stale_counts", "stop_time", "reacquire_time", "reacquire_drift"):  # fmt: skip
         v = float(getattr(cfg, name))
         if not (math.isfinite(v) and v >= 0):
             raise ConfigError(f"health {name} must be finite and >= 0, got {v}")
@@ -332,5 +346,7 @@ def derive_bounds(
         guard=np.full(n, float(cfg.windup_guard)), stale_periods=stale,
         stale_counts=float(cfg.stale_counts), ride_periods=cfg.periods(cfg.ride_time, dt),
         learn_rate=learn, learn_factor=float(cfg.learn_factor),
-        nonfinite=1.0 if cfg.nonfinite == "ride" else 0.0, fault_periods=int(cfg.fault_periods),
+        nonfinite=1.0 if cfg.nonfinite == "ride" else 0.0,
+        reacquire_drift=float(cfg.reacquire_drift), blend_time=float(cfg.reacquire_time),
+        fault_periods=int(cfg.fault_periods),
     )  # fmt: skip

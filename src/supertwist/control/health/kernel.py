@@ -39,6 +39,7 @@ from ..saturation import (
     QEFF,
     QREF,
     RIDE,
+    RSINCE,
     STAGE,
     TRACKED,
     Y_ACC,
@@ -47,14 +48,16 @@ from ..saturation import (
 from .checks import (
     ABSURD_SAMPLE,
     D_CLAMPED,
-    GUARDED,
     HB_D,
+    HB_DRIFT,
+    HB_GUARD,
     HB_KLEARN,
     HB_LEARN,
     HB_MSTALE,
     HB_NSTALE,
     HB_QUANT,
     HB_REJECT,
+    HB_TBLEND,
     HB_THR,
     HB_V,
     HIGH_INNOVATION,
@@ -63,6 +66,7 @@ from .checks import (
     REACQUIRED,
     REACQUIRING,
     RESTARTED,
+    RESUMED,
     SAMPLE_REPLACED,
     STALE_SAMPLE,
     V_CLAMPED,
@@ -185,15 +189,21 @@ def ride(Z: np.ndarray, j: int, y: float, flags: int, out: np.ndarray, prow: int
 
 @jitable
 def accept(
-    Z: np.ndarray, j: int, y: float, drift: float, out: np.ndarray, HB: np.ndarray,
+    Z: np.ndarray, j: int, y: float, qd: float, drift: float, out: np.ndarray, HB: np.ndarray,
     rows: tuple[int, int, int], ho: float, nfault: int,
 ) -> int:  # fmt: skip
     """A healthy sample y of joint j, after the observer's step on it: flags.
 
     The innovation against :func:`threshold` (hysteresis: a flag clears below half of it), the
-    learned innovation scale, and the re-acquisition after a ride (``drift``: the sample's
-    distance from the prediction): a ride of ``nfault`` periods or more, or a drift beyond the
-    threshold, restarts the estimates at the measurement over the next two samples.
+    learned innovation scale, and the end of a ride (``drift``: the sample's distance from the
+    prediction): beyond ``reacquire_drift`` the estimates restart at the measurement over the
+    next two samples (re-acquisition), else the joint resumes (the observer corrects itself).
+    A joint that had tracked within the windup guard and is now beyond it from its reference
+    ``qd`` (held off, pushed off, dragged; :func:`_released`) restarts at once: its estimates
+    at the measurement (the velocity from this sample and the last, the disturbance estimate
+    0; in the period kernel, its integrators too), and the reference is blended back from
+    there as after a re-acquisition. The innovation scale is not learned during a ride or a
+    re-acquisition.
     """
     prow, vrow, drow = rows
     flags = 0
@@ -207,28 +217,49 @@ def accept(
         flags |= HIGH_INNOVATION
     ridden, stage = out[RIDE, j], out[STAGE, j]
     rate = HB[HB_LEARN, j]
-    if rate > 0.0 and ridden == 0.0 and stage == 0.0:  # (ten times slower while flagged)
+    if rate > 0.0 and ridden == 0.0 and stage == 0.0:
         out[IVAR, j] += (0.1 * rate if alarm else rate) * (innov * innov - out[IVAR, j])
     if ridden > 0.0:  # the first healthy sample after a ride
         out[RIDE, j] = 0.0
-        if ridden >= nfault or drift > thr:
+        if drift > HB[HB_DRIFT, j]:  # the prediction drifted off: re-acquire
             Z[prow, j] = y
             out[STAGE, j] = 1.0
             flags |= REACQUIRING
-    elif stage > 0.0:  # the second: the velocity from the two fresh samples
+        else:  # (still close: the observer corrects itself)
+            flags |= RESUMED
+    elif stage > 0.0 or _released(Z, j, y, qd, alarm, out, HB, vrow):
+        # the second fresh sample of a re-acquisition, or a joint beyond the windup guard
+        # (held off, pushed off, dragged): the velocity from the two samples, every other row
+        # restarted
         v = (y - out[Y_ACC, j]) / ho
-        d = Z[drow, j] if stage == 1.0 else 0.0  # (a restart beyond the guard: d_hat 0)
+        d = Z[drow, j] if stage > 0.0 else 0.0  # (released: the obstacle's estimate goes)
         for r in range(Z.shape[0]):
             Z[r, j] = 0.0
         Z[prow, j], Z[vrow, j], Z[drow, j] = y, v, d
         out[STAGE, j] = 0.0
-        flags |= REACQUIRED if stage == 1.0 else REACQUIRED | RESTARTED
-    elif alarm and last & GUARDED and out[TRACKED, j] != 0.0:  # (pushed or held off: restart)
-        Z[prow, j] = y
-        out[STAGE, j] = 2.0
-        flags |= REACQUIRING
+        if stage == 0.0:
+            out[RSINCE, j] = 0.0
+        flags |= REACQUIRED if stage > 0.0 else REACQUIRED | RESTARTED
     out[Y_ACC, j] = y
+    out[RSINCE, j] += ho
     return flags
+
+
+@jitable
+def _released(
+    Z: np.ndarray, j: int, y: float, qd: float, alarm: bool, out: np.ndarray, HB: np.ndarray,
+    vrow: int,
+) -> bool:  # fmt: skip
+    """A joint that had tracked within the windup guard and is now beyond it restarts.
+
+    Once, then not again within the blend time unless it was released: its innovation flagged,
+    or it moves back towards its reference faster than the guard over the blend time.
+    """
+    g, e = HB[HB_GUARD, j], y - qd
+    if out[TRACKED, j] == 0.0 or not 0.0 < g < abs(e):
+        return False
+    T, v = HB[HB_TBLEND, j], Z[vrow, j]
+    return out[RSINCE, j] > T or alarm or (e * v < 0.0 and abs(v) * T > g)
 
 
 @jitable

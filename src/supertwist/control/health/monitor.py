@@ -11,34 +11,36 @@ reference) records it and reshapes the reference:
   ``reaction_start`` [s], ``end`` and ``reacquired`` [s] (None while it lasts);
 * ``condition_log``: one entry per plant condition: ``joint``, ``start``, ``end`` [s] (None
   while it lasts), ``condition`` (the flags seen);
-* the reaction ``"stop"``: the reference decelerates from where it is to rest over
-  ``stop_time`` (a blend into the constant reference ``q + T v / 2``, whose velocity falls as
-  ``v (1 - r)^2 (1 + 2 r)``, ``r = t / T``) and holds there; riding joints hold their predicted
-  positions, the others their measured ones;
-* a re-acquisition: the re-acquired joints' reference starts at their measurement and fresh
-  velocity and is blended back into the trajectory over ``reacquire_time`` (the others continue
-  from their current reference); after a stop, once no joint rides any more. While other joints
-  still ride, a re-acquired joint holds at its measurement.
+* the reaction ``"stop"``: each joint's reference decelerates from where it is to rest over
+  ``stop_time`` (the quintic blend of :mod:`supertwist.control.reference` into the constant
+  ``q + T v / 2``) and holds there; riding joints hold their predicted positions (feedback on
+  the prediction), the others their measured ones;
+* a re-acquisition (after a ride, or a restart beyond the windup guard): the joint's reference
+  starts at its measurement and fresh velocity and is blended back over ``reacquire_time``
+  into the reference it had (each joint's blend on its own clock, on top of the controller's
+  start blend); after a stop, once no joint rides any more, every joint from where its
+  reference is back into the trajectory. While other joints still ride, a re-acquired joint
+  comes to rest from its measurement.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
+from ..reference import blend_shapes
 from ..saturation import CAUSE, CBITS, CSTATE, FLAGS, RIDE, STAGE, V_HAT, Y_USED
 from .checks import (
     ABSURD_SAMPLE,
     NONFINITE_SAMPLE,
     REACQUIRED,
+    RESTARTED,
+    RESUMED,
     STALE_SAMPLE,
     HealthConfig,
     flag_names,
 )
-
-if TYPE_CHECKING:
-    from ..reference import ReferenceBlend
 
 __all__ = ["HealthMonitor", "cause_name"]
 
@@ -71,6 +73,7 @@ class HealthMonitor:
     def __init__(self, joint_names: list[str], dt: float) -> None:
         self.names = list(joint_names)
         self.dt = float(dt)
+        n = len(self.names)
         self.config = HealthConfig()
         self.fault_log: list[dict[str, Any]] = []
         self.condition_log: list[dict[str, Any]] = []
@@ -78,6 +81,12 @@ class HealthMonitor:
         self.open_conditions: dict[int, dict[str, Any]] = {}
         self.hold: np.ndarray | None = None
         self.pending = False
+        #: a stop or a joint's blend shapes the reference
+        self.active = False
+        #: per joint: the blend's first period (-1: none), offsets [rad, rad/s] and length [s]
+        self.k0 = np.full(n, -1, dtype=np.int64)
+        self.dq, self.dv, self.T = np.zeros(n), np.zeros(n), np.ones(n)
+        self._in: tuple[int, np.ndarray, np.ndarray] = (-1, np.zeros(n), np.zeros(n))
 
     def reset(self, config: HealthConfig) -> None:
         """Start a new record (the lists are cleared in place) under ``config``."""
@@ -87,46 +96,74 @@ class HealthMonitor:
         self.open_faults.clear()
         self.open_conditions.clear()
         self.hold = None
-        self.pending = False
+        self.pending = self.active = False
+        self.k0[:] = -1
 
     def shape(
-        self, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
+        self, k: int, qd: np.ndarray, vd: np.ndarray, ad: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The reference the controller follows: the trajectory, or the stop's rest."""
-        if self.hold is None:
+        """The reference of period ``k``: the trajectory or the stop's rest, and the blends."""
+        if self.hold is not None:
+            qd, vd = self.hold, np.zeros_like(self.hold)
+            ad = vd
+        self._in = (k, np.array(qd, dtype=float), np.array(vd, dtype=float))
+        on = self.k0 >= 0
+        if not on.any():
+            self.active = self.hold is not None
             return qd, vd, ad
-        z = np.zeros_like(self.hold)
-        return self.hold, z, z
+        tau = np.where(on, (k - self.k0) * self.dt / self.T, 1.0)
+        self.k0[tau >= 1.0] = -1
+        self.active = self.hold is not None or bool((self.k0 >= 0).any())
+        a, da, dda, b, db, ddb = blend_shapes(np.clip(tau, 0.0, 1.0))  # (all 0 at tau = 1)
+        T, dq, dv = self.T, self.dq, self.dv
+        return (qd + a * dq + T * b * dv, vd + da * dq / T + db * dv,
+                ad + dda * dq / (T * T) + ddb * dv / T)  # fmt: skip
+
+    def _blend(self, k: int, joints: Any, q: Any, v: Any, q_to: Any, v_to: Any, T: float) -> None:
+        """Blend ``joints`` from (q, v) at period k into the reference (q_to, v_to) over T."""
+        if T <= 0.0:
+            return
+        self.k0[joints] = k
+        self.dq[joints] = np.asarray(q) - q_to
+        self.dv[joints] = np.asarray(v) - v_to
+        self.T[joints] = T
+        self.active = True
 
     def after_period(
-        self, t: float, k: int, out: np.ndarray, blend: ReferenceBlend,
-        traj: tuple[np.ndarray, np.ndarray], used: tuple[np.ndarray, np.ndarray],
+        self, t: float, k: int, out: np.ndarray, traj: tuple[np.ndarray, np.ndarray],
+        used: tuple[np.ndarray, np.ndarray],
     ) -> None:  # fmt: skip
         """Record this period's events and reshape the reference from the next period on.
 
         Args:
             t: the period's time [s].
-            k: its index (the blend's clock).
+            k: its index (the blends' clock).
             out: the controller's output rows after the period.
-            blend: the controller's reference blend.
             traj: the trajectory's (qd, vd) this period.
             used: the reference (qd, vd) the period used.
         """
         cfg = self.config
         stop = self.record(t, out)
-        reacq = np.flatnonzero(out[FLAGS].astype(np.int64) & REACQUIRED)
-        if not (stop or reacq.size):
+        re = np.flatnonzero(out[FLAGS].astype(np.int64) & REACQUIRED)
+        if not (stop or re.size):
             return
         q, v = np.array(used[0], dtype=float), np.array(used[1], dtype=float)
-        q[reacq], v[reacq] = out[Y_USED, reacq], out[V_HAT, reacq]
-        still = bool((out[RIDE] > 0).any() or (out[STAGE] > 0).any())
-        if stop or (self.hold is not None and still):  # (stop, or stay stopped: hold at y)
-            T = float(cfg.stop_time)
-            self.hold = q + 0.5 * T * v
-            blend.start(k, q, v, self.hold, np.zeros_like(v), T)
-        else:  # back into the trajectory
+        q[re], v[re] = out[Y_USED, re], out[V_HAT, re]  # (re-acquired: at the measurement)
+        ts, tr, every = float(cfg.stop_time), float(cfg.reacquire_time), slice(None)
+        if stop:  # the arm comes to rest from where each joint's reference is
+            self.hold = q + 0.5 * ts * v
+            self._blend(k, every, q, v, self.hold, 0.0, ts)
+        elif self.hold is not None and bool((out[RIDE] > 0).any() or (out[STAGE] > 0).any()):
+            self.hold[re] = q[re] + 0.5 * ts * v[re]  # (others still ride: hold at y)
+            self._blend(k, re, q[re], v[re], self.hold[re], 0.0, ts)
+        elif self.hold is not None:  # back into the trajectory, every joint from where it is
             self.hold = None
-            blend.start(k, q, v, traj[0], traj[1], float(cfg.reacquire_time))
+            self._blend(k, every, q, v, traj[0], traj[1], tr)
+        else:  # the re-acquired joints blend back into the reference they had
+            k_in, q_in, v_in = self._in
+            if k_in != k:
+                q_in, v_in = np.array(used[0], dtype=float), np.array(used[1], dtype=float)
+            self._blend(k, re, q[re], v[re], q_in[re], v_in[re], tr)
 
     def record(self, t: float, out: np.ndarray) -> bool:
         """Record the events of the period at ``t`` [s]; True when the arm must stop now."""
@@ -154,14 +191,19 @@ class HealthMonitor:
                 entry["reaction"] = cfg.reaction
                 entry["reaction_start"] = t - (ride[j] - ride_p) * self.dt
                 stop = stop or (cfg.reaction == "stop" and self.hold is None)
-        for j in np.flatnonzero(out[FLAGS].astype(np.int64) & REACQUIRED):
+        bits = out[FLAGS].astype(np.int64)
+        for j in np.flatnonzero(bits & (REACQUIRED | RESUMED)):
             entry = self.open_faults.pop(int(j), None)
             if entry is not None:
-                entry["end"] = entry["reacquired"] = t
+                entry["end"] = t
+                entry["reacquired"] = t if bits[j] & REACQUIRED else None
         return stop
 
     def _conditions(self, t: float, out: np.ndarray, nf: int) -> None:
-        """Open and close the plant-condition entries."""
+        """Open and close the plant-condition entries; record the restarts."""
+        for j in np.flatnonzero(out[FLAGS].astype(np.int64) & RESTARTED):
+            self.condition_log.append({"joint": self.names[j], "start": t, "end": t,
+                                       "condition": flag_names(int(out[FLAGS, j]))})  # fmt: skip
         now = {int(j) for j in np.flatnonzero(out[CSTATE] != 0.0)}
         for j in sorted(now - set(self.open_conditions)):
             entry = {"joint": self.names[j], "start": t - (nf - 1) * self.dt, "end": None,
