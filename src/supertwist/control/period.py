@@ -100,7 +100,7 @@ def _ride_code(out: np.ndarray, HB: np.ndarray, j: int, flags: int, nfault: int)
 def _checked(
     Z: np.ndarray, X: np.ndarray, out: np.ndarray, HB: np.ndarray, j: int,
     sample: tuple[float, float, float, float], fault: int, rows: tuple[int, int, int],
-    ho: float, nfault: int, nclamp: int,
+    ho: float, h: float, nclamp: int,
 ) -> tuple[float, float, float, int]:  # fmt: skip
     """After the observer's step: (the position the law uses, its reference qd and vd, flags).
 
@@ -114,7 +114,7 @@ def _checked(
     if fault:
         y, flags = ride(Z, j, y, fault, out, prow), fault
     else:
-        flags = accept(Z, j, y, qd, abs(y - pred), out, HB, rows, ho, nfault)
+        flags = accept(Z, j, y, qd, abs(y - pred), out, HB, rows, ho, h)
         if flags & (REACQUIRING | REACQUIRED):  # (the reference at the measurement)
             qd, vd = y, Z[vrow, j]
         if flags & RESTARTED:
@@ -193,8 +193,8 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
                 fault = sample_fault(out, HB, j, yj, qdj, pred, ho, drop)
                 obs_step(Z, j, y_prev[j], pred if fault else yj, f0[j], PO, ho)
                 yj, qdj, vdj, flags = _checked(
-                    Z, X, out, HB, j, (yj, qdj, vdj, pred), fault, (prow, vrow, drow), ho,
-                    nfault, nclamp,
+                    Z, X, out, HB, j, (yj, qdj, vdj, pred), fault, (prow, vrow, drow), ho, h,
+                    nclamp,
                 )  # fmt: skip
                 y_prev[j] = yj
                 code |= _ride_code(out, HB, j, flags, nfault)

@@ -48,6 +48,7 @@ from ..saturation import (
 from .checks import (
     ABSURD_SAMPLE,
     D_CLAMPED,
+    GUARDED,
     HB_D,
     HB_DRIFT,
     HB_GUARD,
@@ -190,7 +191,7 @@ def ride(Z: np.ndarray, j: int, y: float, flags: int, out: np.ndarray, prow: int
 @jitable
 def accept(
     Z: np.ndarray, j: int, y: float, qd: float, drift: float, out: np.ndarray, HB: np.ndarray,
-    rows: tuple[int, int, int], ho: float, nfault: int,
+    rows: tuple[int, int, int], ho: float, h: float,
 ) -> int:  # fmt: skip
     """A healthy sample y of joint j, after the observer's step on it: flags.
 
@@ -231,7 +232,7 @@ def accept(
         # the second fresh sample of a re-acquisition, or a joint beyond the windup guard
         # (held off, pushed off, dragged): the velocity from the two samples, every other row
         # restarted
-        v = (y - out[Y_ACC, j]) / ho
+        v = (y - out[Y_ACC, j]) / max(h, ho)  # (h: the time since the last period)
         d = Z[drow, j] if stage > 0.0 else 0.0  # (released: the obstacle's estimate goes)
         for r in range(Z.shape[0]):
             Z[r, j] = 0.0
@@ -250,13 +251,16 @@ def _released(
     Z: np.ndarray, j: int, y: float, qd: float, alarm: bool, out: np.ndarray, HB: np.ndarray,
     vrow: int,
 ) -> bool:  # fmt: skip
-    """A joint that had tracked within the windup guard and is now beyond it restarts.
+    """A joint that had tracked within the windup guard and is beyond it restarts.
 
-    Once, then not again within the blend time unless it was released: its innovation flagged,
-    or it moves back towards its reference faster than the guard over the blend time.
+    Beyond it for ``fault_periods`` (a plant condition): once, then not again within the blend
+    time unless it was released (its innovation flagged, or it moves back towards its
+    reference faster than the guard over the blend time).
     """
     g, e = HB[HB_GUARD, j], y - qd
-    if out[TRACKED, j] == 0.0 or not 0.0 < g < abs(e):
+    if out[TRACKED, j] == 0.0 or not 0.0 < g < abs(e) or out[CSTATE, j] == 0.0:
+        return False
+    if not int(out[CBITS, j]) & GUARDED:  # (a plant condition beyond the guard)
         return False
     T, v = HB[HB_TBLEND, j], Z[vrow, j]
     return out[RSINCE, j] > T or alarm or (e * v < 0.0 and abs(v) * T > g)
