@@ -19,6 +19,7 @@ import tomli_w
 
 from ..control.base import Controller
 from ..control.gains import needs_auto, resolve_auto_gains
+from ..control.gains.box import geometric_armature
 from ..control.registry import CONTROLLERS, controller_spec, make_controller
 from ..control.surfaces import SURFACES
 from ..errors import ConfigError, MissingMeshWarning
@@ -33,6 +34,7 @@ from ..sim.spec import SimSpec
 from ..sim.trajectories import Trajectory, trajectory_from_config
 from .config import load_config
 from .schema import validate_config
+from .tables import SCENARIO
 
 __all__ = ["Scenario", "build_scenario", "load_scenario", "memory_estimate"]
 
@@ -173,15 +175,14 @@ def build_scenario(
         raise ConfigError(f"{label}: [trajectory] is missing")
     traj = trajectory_from_config(cfg["trajectory"], n)
     q0, v0 = _initial_state(init, traj, robot)
-    dist_cfg = cfg.get("disturbances", [])
-    if isinstance(dist_cfg, dict):
-        dist_cfg = [dist_cfg]
-    dist = disturbance_from_config(dist_cfg, n)
+    dist = disturbance_from_config(_as_list(cfg.get("disturbances", [])), n)
     sensor = Sensor(**cfg.get("sensor", {}))
     duration, dt, sub = _timing(cfg)
     record_every = int(cfg.get("record_every", 1))
     check_memory(int(round(duration / dt)), n, record_every)
     ctype = cfg.get("controller_type", "ntstc")
+    # the controller's reference blend, which the "auto" gains follow
+    blend = cfg["blend_time"] = float(cfg.get("blend_time", SCENARIO["blend_time"].default))
     if needs_auto(cfg):
         cfg = resolve_auto_gains(
             cfg, robot, traj, duration, q0, [t.to_config() for t in dist.terms], dt
@@ -194,6 +195,7 @@ def build_scenario(
         "control_period": dt,
         "plant_substeps": sub,
         "controller_type": ctype,
+        "blend_time": blend,
         "robot": {k: v for k, v in spec.items() if v is not None},
         "plant": plant_cfg,
         "initial": {"q0": q0.tolist(), "v0": v0.tolist()},
@@ -202,8 +204,9 @@ def build_scenario(
         "sensor": sensor.to_config(),
         **resolved_components(cfg),
     }
-    if "gains" in cfg:
-        resolved["gains"] = cfg["gains"]
+    for table in ("gains", "uncertainty"):
+        if table in cfg:
+            resolved[table] = cfg[table]
     if record_every != 1:
         resolved["record_every"] = record_every
     return Scenario(
@@ -226,6 +229,11 @@ def build_scenario(
     )
 
 
+def _as_list(terms: Any) -> list[Any]:
+    """``[[disturbances]]``: one table or a list of them."""
+    return [terms] if isinstance(terms, dict) else list(terms)
+
+
 def _nominal_robot(
     cfg: dict[str, Any], label: str, cache: dict[Any, Robot] | None = None
 ) -> tuple[Robot, dict[str, Any]]:
@@ -240,6 +248,7 @@ def _nominal_robot(
         "tip": robot_cfg.get("tip"),
         "package_dirs": robot_cfg.get("package_dirs"),
         "xacro_args": robot_cfg.get("xacro_args"),
+        "armature": None,
     }
     if isinstance(spec["package_dirs"], str):
         spec["package_dirs"] = [spec["package_dirs"]]
@@ -262,6 +271,10 @@ def _nominal_robot(
             )
         if cache is not None:
             cache[key] = robot
+    if robot_cfg.get("armature") is not None:
+        arm = _nominal_armature(robot_cfg["armature"], robot, cfg)
+        robot = robot.with_armature(arm)
+        spec["armature"] = [float(x) for x in robot.armature]
     origin = robot.origin
     is_file = robot_entry(spec["source"]) is None and not spec["source"].lstrip().startswith("<")
     if origin is not None and is_file:
@@ -269,6 +282,21 @@ def _nominal_robot(
         spec["source"] = origin.source
         spec["package_dirs"] = list(dict.fromkeys([*(dirs or ()), *origin.package_dirs])) or None
     return robot, spec
+
+
+def _nominal_armature(value: Any, robot: Robot, cfg: dict[str, Any]) -> Any:
+    """``[robot] armature``: as given, or ``"auto"``: the geometric centre of the box's range."""
+    if value != "auto":
+        return value
+    box = (cfg.get("uncertainty") or {}).get("armature")
+    if box is None:
+        raise ConfigError(
+            "robot.armature = 'auto' takes the nominal rotor inertia from the range "
+            "[uncertainty] armature = [lo, hi] [kg m^2], which is not set: declare the range, "
+            "or give robot.armature as numbers"
+        )
+    pairs = np.broadcast_to(np.asarray(box, dtype=float), (robot.dof, 2))
+    return geometric_armature(robot, pairs[:, 0], pairs[:, 1])
 
 
 def _plant(robot: Robot, cfg: dict[str, Any]) -> tuple[Robot, dict[str, Any]]:
