@@ -237,7 +237,8 @@ def faults(scenarios: list[str]) -> None:
                 what = case if case in ("every encoder frozen", "dropout of every joint") else (
                     f"{case} ({r['joint']})")  # fmt: skip
                 print(f"| {name} | {what} | {_fmt(r['detected_ms'], '.1f')} | "
-                      f"{_fmt(r['innovation_ms'], '.1f')} | {_fmt(r['logged_ms'], '.1f')} | {_fmt(r['reaction_s'], '.2f')} | "
+                      f"{_fmt(r['innovation_ms'], '.1f')} | {_fmt(r['logged_ms'], '.1f')} | "
+                      f"{_fmt(r['reaction_s'], '.2f')} | "
                       f"{_fmt(r['reacquired_ms'], '.1f')} | {r['pre']:.2g} | {r['during']:.3g} "
                       f"| {r['back_s']:.2f} | {r['peak']:.2f} | "
                       f"{'yes' if r['feedback_off'] else 'no'} |", flush=True)  # fmt: skip
@@ -272,12 +273,21 @@ def _draw_run(args: tuple[dict[str, Any], list[str], float]) -> dict[str, Any]:
     return alarm_stats(loop(sc, ctrl, sc.duration, lambda t, q: sc.sensor(q)))
 
 
-def rotor_run(case: str, learn: float = 1.0, nominal: float | None = None) -> dict[str, Any]:
-    """The rotor-inertia plant: ``ideal``, ``enc16-undeclared`` or ``panda-enc16``."""
+#: the nominal rotor inertia the scenario can declare: the centre of the declared range
+AUTO_ARMATURE = ['robot.armature="auto"', "uncertainty.armature=[0.0, 0.1]"]
+
+
+def rotor_run(case: str, learn: float = 1.0, nominal: Any = None) -> dict[str, Any]:
+    """The rotor-inertia plant: ``ideal``, ``enc16-undeclared`` or ``panda-enc16``.
+
+    ``nominal``: None (the URDF's model, no rotor inertia), ``"auto"`` (declared: the
+    scenario's ``[robot] armature = "auto"`` over ``[uncertainty] armature = [0, 0.1]``, the
+    gains derived with it), or a number [kg m^2] set on the controller's model by hand.
+    """
     name = "panda-enc16" if case == "panda-enc16" else "panda"
-    sc = _load(name, ROTOR)
-    if nominal is not None:  # (a nominal rotor inertia in the controller's model, by hand)
-        sc.robot.model.armature = np.full(sc.robot.dof, nominal)
+    sc = _load(name, ROTOR + (AUTO_ARMATURE if nominal == "auto" else []))
+    if nominal not in (None, "auto"):  # (a nominal rotor inertia in the model, by hand)
+        sc.robot.model.armature = np.full(sc.robot.dof, float(nominal))
     ctrl = sc.make_controller()
     ctrl.health_config = dataclasses.replace(ctrl.health_config, learn_time=learn)
     if case == "ideal":
@@ -321,10 +331,11 @@ def rotor() -> None:
     """Print the rotor-inertia plant's rms with and without a nominal armature."""
     print("| controller's armature [kg m^2] | case | worst-joint rms [rad] | latched fault |")
     print("|---|---|---|---|")
-    for nominal in (None, 0.05, 0.1):
+    for nominal in (None, "auto", 0.05, 0.1):
         for case in ("ideal", "enc16-undeclared", "panda-enc16"):
             r = rotor_run(case, nominal=nominal)
-            print(f"| {nominal or 0} | {case} | {r['rms']:.2g} | {r['latched']} |", flush=True)
+            label = "auto over [0, 0.1]" if nominal == "auto" else nominal or 0
+            print(f"| {label} | {case} | {r['rms']:.2g} | {r['latched']} |", flush=True)
 
 
 def main() -> None:

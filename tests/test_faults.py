@@ -1,156 +1,255 @@
 """Faults a robot stack meets: the controller stays finite, bounded, says so, and recovers.
 
-Each case drives a scenario's plant from a loop of its own (``st.Plant``, the sample of the
-encoder possibly faulty) and checks: every torque finite and within the limits, the
-controller's estimates within their bounds, the health report's status, and the tracking
-error after the fault.
+Each case drives a scenario's plant (``make_plant``: its armature, damping and substeps) from a
+loop of its own, measuring through the public ``update`` (the sample of the encoder possibly
+faulty), and checks: every torque finite and within the limits, the controller's estimates
+within their bounds, the health report, the fault and condition logs, and the tracking error
+after the fault: back under 10x its value before the fault within 1.5 s of the fault's end.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
 import pytest
 
 import supertwist as st
-from supertwist.control.health.checks import HealthConfig
+from supertwist.control.health.checks import (
+    GUARDED,
+    HIGH_INNOVATION,
+    NONFINITE_SAMPLE,
+    REACQUIRED,
+    REACQUIRING,
+    REACTION,
+    SAMPLE_REPLACED,
+    STALE_SAMPLE,
+    HealthBounds,
+    HealthConfig,
+)
+from supertwist.control.health.kernel import accept, sample_fault
+from supertwist.control.saturation import FLAGS, NQ, NROWS, QREF, RIDE, STAGE, Y_ACC, Y_LAST
+from supertwist.sim.plants import make_plant
+
+#: the fault's start [s]: after the start transient (paper: 2.7e-8 rad over [1.5, 2) s)
+T0 = 2.0
+#: a 16-bit-per-revolution encoder [rad]
+ENC16 = 2 * math.pi / 2**16
 
 
-def _loop(name, T, y_fn=None, extra=None, over=(), health=None):
+class _Extra:
+    """The scenario's disturbance plus an extra torque (an obstacle)."""
+
+    time_only = False
+
+    def __init__(self, base, extra):
+        self.base, self.extra = base, extra
+
+    def __call__(self, t, q, v):
+        return np.asarray(self.base(t, q, v), dtype=float) + self.extra(t, q, v)
+
+
+def _loop(name, T, y_fn=None, extra=None, over=(), health=None, sensor=None):
     sc = st.load_scenario(name, [*over, f"duration={T}"])
     ctrl = sc.make_controller()
     if health is not None:
         ctrl.health_config = health
-    dist = sc.disturbance
     if extra is not None:
-        base = dist
-
-        def dist(t, q, v):
-            return base(t, q, v) + extra(t, q, v)
-
-    plant = st.Plant(sc.plant, dist)
-    plant.set_state(np.array(sc.q0, float), np.array(sc.v0, float))
-    dt = sc.control_period
-    ctrl.reset(0.0, plant.q.copy())
-    log = {k: [] for k in ("t", "e", "tau", "status", "reaction", "v_hat", "d_hat")}
+        sc.disturbance = _Extra(sc.disturbance, extra)
+    plant = make_plant(sc)
+    dt, sub = sc.control_period, int(sc.plant_substeps)
+    ctrl.reset(0.0, plant.q.copy() if sensor is None else sensor(plant.q.copy()))
+    log = {k: [] for k in ("t", "e", "ej", "tau", "status", "reaction", "v_hat", "d_hat", "flags")}
     bounds = ctrl.health_bounds()
     for k in range(int(round(T / dt))):
         t = k * dt
         qd, vd, ad = sc.trajectory(t)
-        y = plant.q.copy() if y_fn is None else y_fn(t, plant.q.copy())
-        tau = ctrl.update(t, y, qd, vd, ad)
+        y = plant.q.copy() if sensor is None else sensor(plant.q.copy())
+        y = y if y_fn is None else y_fn(t, y)
+        tau = ctrl.update(t, y, qd, vd, ad).copy()
         _, v_hat, d_hat = ctrl.estimates
-        log["t"].append(t)
-        log["e"].append(np.abs(plant.q - qd).max())
-        log["tau"].append(tau)
-        health = ctrl.health
-        log["status"].append(health.status)
-        log["reaction"].append(health.reaction)
-        log["v_hat"].append(v_hat)
-        log["d_hat"].append(d_hat)
-        plant.hold(tau)
-        assert plant.step(t, dt), f"plant ran away at t = {t}"
+        ej = np.abs(plant.q - qd)
+        for key, val in (("t", t), ("e", ej.max()), ("ej", ej), ("tau", tau), ("v_hat", v_hat),
+                         ("d_hat", d_hat), ("flags", ctrl.out[FLAGS].astype(np.int64).copy()),
+                         ("status", ctrl.health.status),
+                         ("reaction", ctrl.health.reaction)):  # fmt: skip
+            log[key].append(val)
+        for i in range(sub):
+            plant.hold(tau)
+            assert plant.step(t + i * dt / sub, dt / sub), f"plant ran away at t = {t}"
     L = {k: np.array(v) for k, v in log.items()}
     assert np.isfinite(L["tau"]).all()
     assert (np.abs(L["tau"]) <= sc.robot.effort_limits + 1e-9).all()
     assert (np.abs(L["v_hat"]) <= bounds.v_max + 1e-9).all()
     assert (np.abs(L["d_hat"]) <= bounds.d_max + 1e-9).all()
+    L["ctrl"], L["dt"] = ctrl, dt
     return L
 
 
-def _first(L, status):
-    idx = [i for i, s in enumerate(L["status"]) if s == status]
-    return L["t"][idx[0]] if idx else None
+def _back_within(L, t1, t0=T0):
+    """How long after t1 [s] the error stays above 10x its max over the 0.5 s before t0."""
+    t = L["t"]
+    pre = L["e"][(t >= t0 - 0.5) & (t < t0)].max()
+    bad = np.flatnonzero((t >= t1) & (L["e"] > 10 * pre))
+    return t[bad[-1]] + L["dt"] - t1 if bad.size else 0.0
 
 
-def _frozen(t0, t1):
+def _frozen(t0, t1, joints=None):
     held = {}
 
     def y_fn(t, q):
         if t0 <= t < t1:
-            return held.setdefault("y", q.copy()).copy()
+            h = held.setdefault("y", q.copy())
+            if joints is None:
+                return h.copy()
+            q[joints] = h[joints]
         return q
 
     return y_fn
 
 
-def test_stuck_encoder_mid_run_is_a_fault_within_10_ms_and_tracking_recovers():
-    """Paper arm at 10 kHz: the encoder repeats one sample for 0.2 s, then works again."""
-    L = _loop("paper", 3.0, y_fn=_frozen(1.0, 1.2))
-    t_fault = _first(L, "fault")
-    assert t_fault is not None and 1.0 < t_fault <= 1.0 + 0.011  # 100 periods of 1e-4 s
-    in_fault = L["status"] == "fault"
-    assert (L["reaction"][in_fault] == "gravity").all()  # the default reaction
-    assert (L["reaction"][~in_fault] == "none").all()
-    late = L["t"] > 2.2
-    assert L["e"][late].max() < 5e-3  # within 1 s of the fault's end
-    assert L["status"][-1] == "ok"
-
-
-def test_stuck_encoder_from_t0_panda_is_a_fault_within_0_11_s_and_the_state_stays_bounded():
-    """Panda at 1 kHz, the encoder frozen from the start: no estimate runs away (bounded)."""
-    L = _loop("panda", 1.5, y_fn=_frozen(0.0, 99.0))
-    t_fault = _first(L, "fault")
-    assert t_fault is not None and t_fault <= 0.11
-    assert set(L["status"][L["t"] > t_fault + 0.01]) == {"fault"}  # it latches
-
-
-def test_brakes_on_for_one_second_then_released_recovers_within_two_seconds():
-    """The arm held still (brakes), the encoder reads it truly, the controller pushes."""
-
-    def brakes(t, q, v):
-        return -5e3 * v if 1.0 <= t < 2.0 else np.zeros_like(q)
-
-    L = _loop("paper", 4.5, extra=brakes)
-    assert _first(L, "fault") is not None
-    assert L["e"][L["t"] > 4.0].max() < 5e-3  # 1 rad off when released; back within 2 s
-
-
-def test_joint_blocked_for_one_second_recovers_within_one_second_of_release():
-    """An obstacle holds joint 1 of the paper arm for 1 s; the windup guard stops w growing."""
-    qb = {}
+def _blocked(t0, t1, j):
+    held = {}
 
     def obstacle(t, q, v):
         out = np.zeros_like(q)
-        if 1.0 <= t < 2.0:
-            qb.setdefault("q", q[0])
-            out[0] = -2e4 * (q[0] - qb["q"]) - 2e2 * v[0]
+        if t0 <= t < t1:
+            qb = held.setdefault("q", q[j])
+            out[j] = -2e4 * (q[j] - qb) - 2e2 * v[j]
         return out
 
-    L = _loop("paper", 3.5, extra=obstacle)
-    assert L["e"][L["t"] > 3.0].max() < 1e-4
-    # without the guard the integrator winds up and the arm is still 0.4 rad off 1 s later
-    no_guard = _loop("paper", 3.5, extra=obstacle, health=HealthConfig(windup_guard=0.0))
-    assert no_guard["e"][no_guard["t"] > 3.0].max() > 0.1
+    return obstacle
 
 
-def test_one_absurd_sample_is_replaced_and_does_not_poison_the_controller():
+@pytest.mark.parametrize(
+    "name, joints",
+    [("paper", None), ("paper", [0]), ("panda", [0]), ("panda", [1])],
+    ids=["paper-every-encoder", "paper-joint1", "panda-joint1", "panda-joint2"],
+)
+def test_a_frozen_encoder_for_2_s_rides_stops_reacquires_and_tracks_again(name, joints):
+    """Stale samples ride on the prediction for ride_time, then the stop reaction (feedback on
+    the prediction, never gravity or hold); when the samples change the joint re-acquires and
+    the error is back under 10x its value before the fault within 1.5 s."""
+    t1 = T0 + 2.0
+    L = _loop(name, t1 + 1.6, y_fn=_frozen(T0, t1, joints))
+    ctrl, t, dt = L["ctrl"], L["t"], L["dt"]
+    cfg = ctrl.health_config
+    frozen = list(range(ctrl.n)) if joints is None else joints
+    replaced = np.flatnonzero((L["flags"][:, frozen[0]] & SAMPLE_REPLACED) != 0)
+    t_det = t[replaced[0]]  # (one joint: its sample repeated for stale_time, the prediction
+    assert T0 <= t_det <= T0 + cfg.stale_time + 0.05  # moving away from it)
+    log = {e["joint"]: e for e in ctrl.fault_log}
+    assert set(log) == {ctrl.robot.joint_names[j] for j in frozen}
+    for e in log.values():
+        assert e["cause"] == "stale sample" and e["reaction"] == "stop"
+        assert e["reaction_start"] == pytest.approx(e["start"] + cfg.ride_time, abs=2 * dt)
+        assert e["reacquired"] is not None and t1 <= e["reacquired"] <= t1 + 3 * dt  # not latched
+    assert set(L["reaction"]) <= {"none", "ride", "stop"}
+    on = (t >= t_det) & (t < t1)
+    assert set(L["reaction"][on]) == {"ride", "stop"}
+    assert (L["reaction"][t >= t1 + 3 * dt] == "none").all()
+    assert _back_within(L, t1) <= 1.5
+    assert L["status"][-1] != "fault"
+
+
+def test_every_panda_encoder_frozen_for_2_s_is_reacquired_but_takes_longer_than_1_5_s():
+    """Without any position, the panda drifts during the stop (2.6 rad here; with the true
+    plant's gravity torque, 1.3 rad); after the samples return it is back within 2.5 s at the
+    torque limits, never latched. A real arm would brake instead (``reaction = "raise"``)."""
+    t1 = T0 + 2.0
+    L = _loop("panda", t1 + 2.6, y_fn=_frozen(T0, t1))
+    ctrl = L["ctrl"]
+    assert len(ctrl.fault_log) == ctrl.n and all(e["reacquired"] for e in ctrl.fault_log)
+    assert 1.5 < _back_within(L, t1) <= 2.5
+
+
+@pytest.mark.parametrize("name", ["paper", "panda"])
+def test_a_joint_blocked_for_1_s_is_a_plant_condition_and_never_switches_feedback_off(name):
+    """An obstacle holds joint 1 for 1 s: flagged and logged (beyond the windup guard), the
+    integrator held; no sensor fault, no reaction, the measurement always used; back under 10x
+    the error before within 1.5 s of the release."""
+    t1 = T0 + 1.0
+    L = _loop(name, t1 + 1.6, extra=_blocked(T0, t1, 0))
+    ctrl, t = L["ctrl"], L["t"]
+    assert ctrl.fault_log == []
+    assert (L["reaction"] == "none").all()
+    assert not (L["flags"] & (SAMPLE_REPLACED | REACTION)).any()
+    assert (L["flags"][(t >= T0) & (t < t1), 0] & GUARDED).any()
+    blocked = [e for e in ctrl.condition_log
+               if e["joint"] == ctrl.robot.joint_names[0] and e["start"] >= T0]  # fmt: skip
+    assert blocked and blocked[0]["start"] < t1
+    assert "tracking error beyond the windup guard (integrator held)" in blocked[0]["condition"]
+    assert _back_within(L, t1) <= 1.5
+
+
+def test_the_panda_on_a_rotor_inertia_plant_with_an_undeclared_16_bit_encoder():
+    """Armature 0.1 kg m^2 and damping 1 N m s/rad on every joint, 1e-4 s substeps, a 16-bit
+    encoder the controller is not told of: quantisation is not a fault (the learned innovation
+    threshold); with the nominal rotor inertia declared ("auto" over [0, 0.1]) the worst-joint
+    rms over the second half is <= 2e-3 rad."""
+    rotor = ["plant.armature=0.1", "plant.damping=1.0", "plant_substeps=10"]
+    auto = ['robot.armature="auto"', "uncertainty.armature=[0.0, 0.1]"]
+    for sets in (rotor, [*rotor, *auto]):
+        sensor = st.Sensor(resolution=ENC16)
+        L = _loop("panda", 5.0, over=sets, sensor=sensor)
+        assert L["ctrl"].fault_log == []  # (no ride at all, so nothing latched)
+        assert not (L["flags"] & SAMPLE_REPLACED).any()
+    half = L["t"] >= 2.5
+    rms = np.sqrt(np.mean(L["ej"][half] ** 2, axis=0))
+    assert rms.max() <= 2e-3
+
+
+def test_an_absurd_sample_is_replaced_and_does_not_poison_the_controller():
     def y_fn(t, q):
         return q + (1e300 if abs(t - 1.0) < 5e-4 else 0.0)
 
     L = _loop("panda", 2.0, y_fn=y_fn)
     k = int(np.argmin(np.abs(L["t"] - 1.0)))
-    assert L["status"][k] == "degraded"
+    assert L["status"][k] == "degraded" and (L["flags"][k] & SAMPLE_REPLACED).all()
     assert L["e"][L["t"] > 1.0].max() < 1e-3
-    assert L["status"][-1] == "ok"
+    assert L["status"][-1] == "ok" and L["ctrl"].fault_log == []
 
 
-def test_a_50_ms_dropout_of_stale_samples_is_ridden_through_on_the_prediction():
-    L = _loop("panda", 2.0, y_fn=_frozen(1.0, 1.05))
-    window = (L["t"] >= 1.0) & (L["t"] < 1.2)
-    assert L["e"][window].max() < 1e-3  # (the first release: a 0.22 rad excursion)
-    assert "degraded" in set(L["status"][window]) and _first(L, "fault") is None
+def test_a_50_ms_dropout_is_ridden_through_on_the_prediction_without_a_fault():
+    L = _loop("panda", 3.0, y_fn=_frozen(T0, T0 + 0.05))
+    t = L["t"]
+    window = (t > T0) & (t < T0 + 0.05)  # (the sample at T0 is fresh, then repeated)
+    assert (L["flags"][window] & SAMPLE_REPLACED).all()  # every joint rides, every period
+    assert L["ctrl"].fault_log == []  # (shorter than fault_periods)
+    assert L["e"][window].max() < 5e-3  # (the prediction's drift: 1.0e-3 rad measured)
+    assert _back_within(L, T0 + 0.05) <= 0.2
 
 
-def test_a_payload_beyond_the_design_is_reported_and_an_infeasible_one_warned():
-    """2 kg on the panda's flange (the gains assume 0.5 kg): joint 5 no longer tracks; the
-    report says degraded (innovation above threshold) for as long as it lasts. A 30 kg payload
-    is beyond the wrist's 12 N m: simulate warns before it runs (the gains still designed for
-    0.5 kg: derived for 30 kg they are not valid at 1 kHz, and building the scenario says so)."""
-    L = _loop("panda", 1.5, over=["plant.payload=2.0"])
+def test_a_nan_sample_rides_on_the_prediction_when_allowed_and_is_rejected_otherwise():
+    def y_fn(t, q):
+        if T0 <= t < T0 + 0.01:
+            q[0] = math.nan
+        return q
+
+    L = _loop("panda", 3.0, y_fn=y_fn, health=HealthConfig(nonfinite="ride"))
+    window = (L["t"] >= T0) & (L["t"] < T0 + 0.01)
+    assert (L["flags"][window, 0] & (NONFINITE_SAMPLE | SAMPLE_REPLACED)).all()
+    assert not (L["flags"][window, 1:] & SAMPLE_REPLACED).any()
+    assert _back_within(L, T0 + 0.01) <= 0.2
+    sc = st.load_scenario("panda", ["duration=0.1"])
+    ctrl = sc.make_controller()
+    ctrl.reset(0.0, sc.q0)
+    qd, vd, ad = sc.trajectory(0.0)
+    y = np.array(sc.q0, dtype=float)
+    y[0] = math.nan
+    with pytest.raises(st.ConfigError, match="not finite"):
+        ctrl.update(0.0, y, qd, vd, ad)
+
+
+def test_model_mismatch_is_not_a_fault():
+    """2 kg on the panda's flange (the gains assume 0.5 kg): joint 5 tracks worse, but no
+    sample is replaced and the learned threshold leaves no alarm after 1 s. A 30 kg payload
+    is beyond the wrist's 12 N m: simulate warns before it runs."""
+    L = _loop("panda", 2.0, over=["plant.payload=2.0"])
     late = L["t"] > 1.0
-    assert (L["status"][late] != "ok").mean() > 0.9
+    assert not (L["flags"] & SAMPLE_REPLACED).any() and L["ctrl"].fault_log == []
+    assert not (L["flags"][late] & HIGH_INNOVATION).any()
     with pytest.raises(st.ConfigError, match="largest usable period"):
         st.load_scenario("panda", ["plant.payload=30.0", "duration=0.01"])
     sc = st.load_scenario(
@@ -183,38 +282,63 @@ def test_a_long_gap_costs_one_update_and_restarts_the_observer():
 def test_raise_reaction_carries_the_health_report_and_the_state():
     sc = st.load_scenario("paper", ["duration=0.5"])
     ctrl = sc.make_controller()
-    ctrl.health_config = HealthConfig(reaction="raise")
+    ctrl.health_config = HealthConfig(reaction="raise", ride_time=0.02)
     ctrl.reset(0.0, sc.q0)
     y0 = np.array(sc.q0, float)
-    with pytest.raises(st.FaultError) as ei:
+    with pytest.raises(st.FaultError, match="sensor fault") as ei:
         for k in range(2000):
             qd, vd, ad = sc.trajectory(k * sc.control_period)
             ctrl.update(k * sc.control_period, y0, qd, vd, ad)  # a frozen encoder
+    assert k * sc.control_period < 0.1  # (the reference moves 3 quanta, then 0.02 s of ride)
     assert ei.value.health.status == "fault" and ei.value.health.faulty_joints
     assert len(ei.value.state) == 3
+    assert ctrl.fault_log and ctrl.fault_log[0]["reaction"] == "raise"
 
 
 def test_bad_health_settings_are_refused():
     sc = st.load_scenario("paper", ["duration=0.1"])
     obs = st.HOSMObserver(sc.robot, 1e-4)
-    with pytest.raises(st.ConfigError, match="fault reaction"):
-        st.NTSTController(sc.robot, 1e-4, obs, health=HealthConfig(reaction="panic"))  # type: ignore[arg-type]
-    with pytest.raises(st.ConfigError, match="max_gap"):
-        st.NTSTController(sc.robot, 1e-4, obs, health=HealthConfig(max_gap=0.0))
+    bad = [({"reaction": "panic"}, "fault reaction"), ({"max_gap": 0.0}, "max_gap"),
+           ({"ride_time": 0.0}, "ride_time"), ({"nonfinite": "skip"}, "nonfinite"),
+           ({"learn_factor": -1.0}, "learn_factor"), ({"windup_guard": math.nan}, "windup_guard"),
+           ({"fault_periods": 0}, "fault_periods")]  # fmt: skip
+    for kw, match in bad:
+        with pytest.raises(st.ConfigError, match=match):
+            st.NTSTController(sc.robot, 1e-4, obs, health=HealthConfig(**kw))  # type: ignore[arg-type]
 
 
-def test_a_joint_leaving_a_fault_restarts_every_estimate_row():
-    """As a reset does: every state row of the joint 0 (a filter's too), q_hat = y."""
-    from supertwist.control.period import _count_faults
-    from supertwist.control.saturation import FCOUNT, NROWS, Y_LAST
+def _bounds(n=2, **kw):
+    z = np.zeros(n)
+    return HealthBounds(v_max=np.full(n, 10.0), d_max=np.full(n, 1e3), w_max=np.full(n, 1e3),
+                        innovation=np.full(n, 1e-6), reject=np.full(n, 0.5),
+                        quantum=np.full(n, 1e-4), guard=z + 0.1, **kw).matrix()  # fmt: skip
 
+
+def test_a_repeated_sample_is_stale_only_while_the_reference_moves():
+    """A joint slowed by friction repeats its sample while its reference barely moves: not a
+    fault, however long; the same repeats while the reference moves 3 quanta are stale."""
+    HB = _bounds(stale_periods=50.0, stale_counts=3.0)
     out = np.zeros((NROWS, 2))
-    out[FCOUNT, 0] = 5.0  # joint 0 in fault (nfault = 5)
-    out[Y_LAST, 0] = 0.1
-    Z = np.arange(1.0, 11.0).reshape(5, 2)  # five state rows (the filtering observer's count)
-    y_prev = np.array([0.1, 0.2])
-    in_fault = _count_faults(out, 0, 0.3, 0, 5, Z, 0, y_prev)  # a clean period, a new sample
-    assert not in_fault and out[FCOUNT, 0] == 4.0
-    np.testing.assert_array_equal(Z[:, 0], [0.3, 0.0, 0.0, 0.0, 0.0])
+    out[Y_LAST], out[Y_ACC], out[QREF] = 0.1, 0.1, np.nan
+    for k in range(1000):  # the reference creeps 2 quanta over 1000 periods
+        assert sample_fault(out, HB, 0, 0.1, 2e-4 * k / 1000, 0.1 + 1e-3, 1e-3, False) == 0
+    assert out[NQ, 0] == 1000
+    flags = sample_fault(out, HB, 0, 0.1, 1e-3, 0.1 + 1e-3, 1e-3, False)  # it moved 10 quanta
+    assert flags & STALE_SAMPLE and flags & SAMPLE_REPLACED
+
+
+def test_reacquisition_restarts_the_estimates_at_the_measurement_over_two_samples():
+    """After a ride: the first fresh sample puts q_hat at y, the second gives the velocity
+    from the two samples; every other observer row restarts, the disturbance estimate kept."""
+    HB = _bounds()
+    out = np.zeros((NROWS, 2))
+    out[RIDE, 0] = 300.0  # (joint 0 rode for 300 periods)
+    Z = np.arange(1.0, 11.0).reshape(5, 2)  # five state rows (a filtering observer's count)
+    rows, h = (0, 1, 2), 1e-3
+    d0 = Z[2, 0]
+    f1 = accept(Z, 0, 0.3, 0.3, 0.2, out, HB, rows, h, h)  # the prediction drifted 0.2 rad
+    assert f1 & REACQUIRING and out[STAGE, 0] == 1.0 and out[RIDE, 0] == 0.0 and Z[0, 0] == 0.3
+    f2 = accept(Z, 0, 0.302, 0.3, 0.0, out, HB, rows, h, h)
+    assert f2 & REACQUIRED and out[STAGE, 0] == 0.0
+    np.testing.assert_allclose(Z[:, 0], [0.302, 2.0, d0, 0.0, 0.0])
     np.testing.assert_array_equal(Z[:, 1], np.arange(2.0, 11.0, 2.0))  # the other joint kept
-    assert y_prev[0] == 0.3

@@ -111,12 +111,13 @@ def test_the_perturbed_mjcf_asset_is_what_it_says_and_the_urdf_controller_drives
     ratio = asset.model.body_mass[1:] / ref.model.body_mass[1:]
     assert np.all(np.abs(ratio - 1) <= 0.2 + 1e-6) and np.ptp(ratio) > 0.1
     # the URDF-designed controller on the asset: without its rotor inertia (mass and inertia
-    # +-20%) it tracks; with it, the run's outcome is reported (docs/sim2sim.md)
+    # +-20%) it tracks; with it (an armature the gains ignore) it does not, but the restarts
+    # beyond the windup guard keep it from running away (docs/sim2sim.md)
     no_arm = st.load_scenario("panda", [*MJ, f"plant.mjcf={ASSET}", "plant.armature=0"])
     m = st.compute_metrics(st.simulate(no_arm))
     assert max(m.rms_error) < 1e-3 and m.limit == []
-    with pytest.warns(st.RunawayWarning, match="ran away"):  # (an armature the gains ignore)
-        r = st.simulate(sc)
+    r = st.simulate(sc)
+    assert max(st.compute_metrics(r).rms_error) > 0.05
     assert r.meta["plant_model"] == str(ASSET.resolve()) and np.isfinite(r.q).all()
     lo, hi = sc.plant.position_limits.T
     assert (r.q >= lo - 0.05).all() and (r.q <= hi + 0.05).all()  # (within the stops)

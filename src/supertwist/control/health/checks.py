@@ -6,16 +6,17 @@ kinds of trouble apart, per joint:
 * **sensor faults**: a sample that cannot be the joint's position. A non-finite sample (with
   ``nonfinite = "ride"``), an **absurd** jump (further from the last accepted sample than the
   joint can move in the time since), a **stale** sample (the raw sample of *every* joint
-  repeated while the prediction of one of them moves beyond the encoder's resolution: a dropped
-  packet; or one joint's sample repeated for ``stale_time`` while its reference moves by more
-  than ``stale_counts`` quanta: a frozen encoder). The joint then **rides on the prediction**:
-  the observer runs on its own prediction and the law on the predicted position, its integrator
-  held. A ride longer than ``fault_periods`` is a fault (``status = "fault"``, an entry of the
-  controller's ``fault_log``); one longer than ``ride_time`` takes the **reaction**
-  (``"stop"``: the arm's reference comes to rest, the riding joints hold their predicted
-  positions with feedback on the prediction). When the samples are healthy again the joint
-  **re-acquires**: its estimates restart at the measurement (the velocity from two fresh
-  samples) and the reference is blended back into the trajectory over ``reacquire_time``.
+  repeated while the velocity estimate of one of them moves it beyond the encoder's resolution
+  in a period: a dropped packet; or one joint's sample repeated for ``stale_time`` while its
+  reference moves by more than ``stale_counts`` quanta: a frozen encoder). The joint then
+  **rides on the prediction**: the observer runs on its own prediction and the law on the
+  predicted position, its integrator held. A ride longer than ``fault_periods`` is a fault
+  (``status = "fault"``, an entry of the controller's ``fault_log``); one longer than
+  ``ride_time`` takes the **reaction** (``"stop"``: the arm's reference comes to rest, the
+  riding joints hold their predicted positions with feedback on the prediction). When the
+  samples are healthy again the joint **re-acquires**: its estimates restart at the measurement
+  (the velocity from two fresh samples) and the reference is blended back into the trajectory
+  over ``reacquire_time``.
 * **plant conditions**: a blocked joint, a saturated torque, a disturbance beyond the model's
   bound, a tracking error beyond the windup guard. They are flagged and logged (the
   controller's ``condition_log``), never a reaction: feedback stays on, and the windup guard
@@ -194,7 +195,9 @@ class HealthConfig:
         fault_periods: a ride on the prediction this many periods long is a fault (logged in
             ``fault_log``); a plant condition this long is logged in ``condition_log``.
         stale_time: a joint whose raw sample repeats for this long [s] while its reference
-            moves by more than ``stale_counts`` quanta has a frozen encoder.
+            moves by more than ``stale_counts`` quanta has a frozen encoder (50 ms: shorter,
+            a joint slower than its model, e.g. an undeclared rotor inertia at a start from
+            rest, rides falsely while its quantised samples repeat).
         stale_counts: see ``stale_time``.
         ride_time: the longest ride on the prediction before the reaction [s].
         reaction: after ``ride_time``: ``"stop"`` (the reference comes to rest over
@@ -225,7 +228,7 @@ class HealthConfig:
     learn_time: float = 1.0
     learn_factor: float = 6.0
     fault_periods: int = 100
-    stale_time: float = 1e-3
+    stale_time: float = 0.05
     stale_counts: float = 3.0
     ride_time: float = 0.5
     reaction: Reaction = "stop"

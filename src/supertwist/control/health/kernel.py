@@ -113,9 +113,12 @@ def dropped(
     Z: np.ndarray, y: np.ndarray, out: np.ndarray, HB: np.ndarray, prow: int, vrow: int,
     ho: float,
 ) -> bool:  # fmt: skip
-    """A dropped packet: every joint's sample repeats, one joint's prediction moves.
+    """A dropped packet: every joint's sample repeats while one joint moves.
 
-    Moves: by more than two quanta and its innovation threshold in this period.
+    Moves: its velocity estimate carries it by more than two quanta and its innovation
+    threshold in one period (not the prediction's distance from the sample, which a model
+    error makes large while a slow joint's samples legitimately repeat, e.g. at a start from
+    rest). Only a joint whose quantum is known (declared, or a step seen) is judged.
     """
     n = y.shape[0]
     if n < 2:
@@ -124,8 +127,8 @@ def dropped(
         if not y[j] == out[Y_LAST, j]:  # (a NaN is not a repeat)
             return False
     for j in range(n):
-        move = abs(Z[prow, j] + ho * Z[vrow, j] - y[j])
-        if move > 2.0 * quantum(out, HB, j) + threshold(out, HB, j):
+        q = quantum(out, HB, j)  # (0: neither declared nor seen yet; no judgement)
+        if q > 0.0 and abs(ho * Z[vrow, j]) > 2.0 * q + threshold(out, HB, j):
             return True
     return False
 
@@ -200,7 +203,7 @@ def accept(
     prediction): beyond ``reacquire_drift`` the estimates restart at the measurement over the
     next two samples (re-acquisition), else the joint resumes (the observer corrects itself).
     A joint that had tracked within the windup guard and is now beyond it from its reference
-    ``qd`` (held off, pushed off, dragged; :func:`_released`) restarts at once: its estimates
+    ``qd`` (held off, pushed off, dragged) restarts when released (:func:`_released`): its estimates
     at the measurement (the velocity from this sample and the last, the disturbance estimate
     0; in the period kernel, its integrators too), and the reference is blended back from
     there as after a re-acquisition. The innovation scale is not learned during a ride or a
@@ -251,11 +254,12 @@ def _released(
     Z: np.ndarray, j: int, y: float, qd: float, alarm: bool, out: np.ndarray, HB: np.ndarray,
     vrow: int,
 ) -> bool:  # fmt: skip
-    """A joint that had tracked within the windup guard and is beyond it restarts.
+    """A joint that had tracked within the windup guard, is beyond it, and is released.
 
-    Beyond it for ``fault_periods`` (a plant condition): once, then not again within the blend
-    time unless it was released (its innovation flagged, or it moves back towards its
-    reference faster than the guard over the blend time).
+    Beyond it for ``fault_periods`` (a plant condition), it restarts when it is released: its
+    innovation flags (it moves other than the model predicts), or it moves back towards its
+    reference faster than the guard over the blend time. Not while it is held: a restart
+    against the obstacle blends a reference whose accelerations the other joints feel.
     """
     g, e = HB[HB_GUARD, j], y - qd
     if out[TRACKED, j] == 0.0 or not 0.0 < g < abs(e) or out[CSTATE, j] == 0.0:
@@ -263,7 +267,7 @@ def _released(
     if not int(out[CBITS, j]) & GUARDED:  # (a plant condition beyond the guard)
         return False
     T, v = HB[HB_TBLEND, j], Z[vrow, j]
-    return out[RSINCE, j] > T or alarm or (e * v < 0.0 and abs(v) * T > g)
+    return alarm or (e * v < 0.0 and abs(v) * T > g)
 
 
 @jitable
