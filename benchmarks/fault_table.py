@@ -28,6 +28,9 @@ the fraction of periods after 1 s with the innovation flagged, the worst-joint r
     python benchmarks/fault_table.py alarms [--draws 100] [--workers 2]
     python benchmarks/fault_table.py rotor            # the rotor-inertia plant, with and
                                                       # without a nominal armature
+    python benchmarks/fault_table.py stale            # the stale window's false rides
+    python benchmarks/fault_table.py faults --scenarios panda \
+        --set controller.compensation=false --health windup_guard=0.01
 """
 
 from __future__ import annotations
@@ -180,13 +183,16 @@ def inject(case: str, t0: float, j: int) -> tuple[Any, Any, dict[str, Any]]:
     return measure, extra, {"nonfinite": "ride"} if case == "NaN on one joint" else {}
 
 
-def fault_row(name: str, case: str, j: int) -> dict[str, Any]:
-    """One fault case on scenario ``name``, joint j."""
+def fault_row(
+    name: str, case: str, j: int, sets: tuple[str, ...] = (), cfg: dict[str, Any] | None = None
+) -> dict[str, Any]:
+    """One fault case on scenario ``name``, joint j (``sets``: scenario overrides; ``cfg``:
+    HealthConfig fields)."""
     t0, dur = T0[name], CASES[case]
-    sc = _load(name, [f"duration={t0 + dur + 2.5}"])
+    sc = _load(name, [*sets, f"duration={t0 + dur + 2.5}"])
     ctrl = sc.make_controller()
     measure, extra, health = inject(case, t0, j)
-    ctrl.health_config = dataclasses.replace(ctrl.health_config, **health)
+    ctrl.health_config = dataclasses.replace(ctrl.health_config, **(cfg or {}), **health)
     r = loop(sc, ctrl, sc.duration, measure, extra)
     t, dt = r.t, sc.control_period
     after = t >= t0
@@ -216,31 +222,40 @@ def fault_row(name: str, case: str, j: int) -> dict[str, Any]:
         "peak": float((np.abs(r.tau) / r.limits).max()),
         "finite": bool(np.isfinite(r.tau).all()), "feedback_off": off,
         "end_err": float(r.err[-int(0.2 / dt):].max()),
+        "after": float(r.err[(t >= t0 + dur) & (t < t0 + dur + 1.5)].max()),
     }  # fmt: skip
+
+
+def _value(text: str) -> Any:
+    try:
+        return float(text)
+    except ValueError:
+        return text
 
 
 def _fmt(x: Any, spec: str) -> str:
     return "-" if x is None else format(x, spec)
 
 
-def faults(scenarios: list[str]) -> None:
+def faults(scenarios: list[str], sets: tuple[str, ...] = (), cfg: dict[str, Any] | None = None
+           ) -> None:  # fmt: skip
     """Print the detection-delay and recovery table."""
     print("| scenario | fault | detected [ms] | innovation flagged [ms] | logged [ms] | reaction "
-          "[s] | re-acquired [ms] | error before [rad] | max during [rad] | back < 10x before [s] "
-          "| max \\|tau\\|/limit | feedback off |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "[s] | re-acquired [ms] | error before [rad] | max during [rad] | max in the 1.5 s "
+          "after [rad] | back < 10x before [s] | max \\|tau\\|/limit | feedback off |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in scenarios:
         joints = {"one encoder frozen": [0, 1] if name == "panda" else [0]}
         for case in CASES:
             for j in joints.get(case, [0]):
-                r = fault_row(name, case, j)
+                r = fault_row(name, case, j, sets, cfg)
                 what = case if case in ("every encoder frozen", "dropout of every joint") else (
                     f"{case} ({r['joint']})")  # fmt: skip
                 print(f"| {name} | {what} | {_fmt(r['detected_ms'], '.1f')} | "
                       f"{_fmt(r['innovation_ms'], '.1f')} | {_fmt(r['logged_ms'], '.1f')} | "
                       f"{_fmt(r['reaction_s'], '.2f')} | "
                       f"{_fmt(r['reacquired_ms'], '.1f')} | {r['pre']:.2g} | {r['during']:.3g} "
-                      f"| {r['back_s']:.2f} | {r['peak']:.2f} | "
+                      f"| {r['after']:.3g} | {r['back_s']:.2f} | {r['peak']:.2f} | "
                       f"{'yes' if r['feedback_off'] else 'no'} |", flush=True)  # fmt: skip
 
 
@@ -327,6 +342,24 @@ def alarms(draws: int, workers: int) -> None:
             print(_row(f"rotor plant, {case} | {label}", [rotor_run(case, learn)]), flush=True)
 
 
+def stale() -> None:
+    """Print the false rides of the frozen-encoder test's window on the rotor-inertia plant."""
+    print("| stale_time [ms] | controller's armature | periods with a replaced sample | "
+          "first [s] |")  # fmt: skip
+    print("|---|---|---|---|")
+    for window in (0.005, 0.01, 0.05):
+        for nominal in (None, "auto"):
+            sc = _load("panda", ROTOR + (AUTO_ARMATURE if nominal else []))
+            ctrl = sc.make_controller()
+            ctrl.health_config = dataclasses.replace(ctrl.health_config, stale_time=window)
+            sensor = st.Sensor(resolution=ENC16)
+            r = loop(sc, ctrl, sc.duration, lambda t, q, s=sensor: s(q))
+            hit = np.flatnonzero((r.flags & SAMPLE_REPLACED).any(axis=1))
+            first = f"{r.t[hit[0]]:.3f}" if hit.size else "-"
+            label = "auto over [0, 0.1]" if nominal else "0"
+            print(f"| {window * 1e3:g} | {label} | {hit.size} | {first} |", flush=True)
+
+
 def rotor() -> None:
     """Print the rotor-inertia plant's rms with and without a nominal armature."""
     print("| controller's armature [kg m^2] | case | worst-joint rms [rad] | latched fault |")
@@ -340,13 +373,19 @@ def rotor() -> None:
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("what", choices=["faults", "alarms", "rotor"])
+    p.add_argument("what", choices=["faults", "alarms", "rotor", "stale"])
+    p.add_argument("--set", action="append", default=[], help="a scenario override (faults)")
+    p.add_argument("--health", action="append", default=[],
+                   help="a HealthConfig field, name=value (faults)")  # fmt: skip
     p.add_argument("--scenarios", default="paper,panda")
     p.add_argument("--draws", type=int, default=100)
     p.add_argument("--workers", type=int, default=2)
     args = p.parse_args()
     if args.what == "faults":
-        faults(args.scenarios.split(","))
+        cfg = {k: _value(v) for k, v in (h.split("=", 1) for h in args.health)}
+        faults(args.scenarios.split(","), tuple(args.set), cfg)
+    elif args.what == "stale":
+        stale()
     elif args.what == "alarms":
         alarms(args.draws, args.workers)
     else:

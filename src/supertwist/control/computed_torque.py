@@ -87,8 +87,8 @@ class ComputedTorqueController(Controller):
         **kw: the same by name.
         oracle: use the plant's true velocity fed through :meth:`feed_oracle`.
         health: the health checks and the fault reaction
-            (:class:`~supertwist.control.health.HealthConfig`; default: noise-free sensor,
-            gravity compensation on a fault).
+            (:class:`~supertwist.control.health.HealthConfig`; default: noise-free sensor, a
+            sensor fault rides on the prediction, then the ``"stop"`` reaction; docs/health.md).
 
     Attributes:
         X: the law's state, rows :attr:`law_state` (at least one row).

@@ -203,7 +203,7 @@ def accept(
     prediction): beyond ``reacquire_drift`` the estimates restart at the measurement over the
     next two samples (re-acquisition), else the joint resumes (the observer corrects itself).
     A joint that had tracked within the windup guard and is now beyond it from its reference
-    ``qd`` (held off, pushed off, dragged) restarts when released (:func:`_released`): its estimates
+    ``qd`` (held off, pushed off, dragged; :func:`_released`) restarts: its estimates
     at the measurement (the velocity from this sample and the last, the disturbance estimate
     0; in the period kernel, its integrators too), and the reference is blended back from
     there as after a re-acquisition. The innovation scale is not learned during a ride or a
@@ -254,12 +254,11 @@ def _released(
     Z: np.ndarray, j: int, y: float, qd: float, alarm: bool, out: np.ndarray, HB: np.ndarray,
     vrow: int,
 ) -> bool:  # fmt: skip
-    """A joint that had tracked within the windup guard, is beyond it, and is released.
+    """A joint that had tracked within the windup guard and is beyond it restarts.
 
-    Beyond it for ``fault_periods`` (a plant condition), it restarts when it is released: its
-    innovation flags (it moves other than the model predicts), or it moves back towards its
-    reference faster than the guard over the blend time. Not while it is held: a restart
-    against the obstacle blends a reference whose accelerations the other joints feel.
+    Beyond it for ``fault_periods`` (a plant condition): once, then not again within the blend
+    time unless it was released (its innovation flagged, or it moves back towards its
+    reference faster than the guard over the blend time).
     """
     g, e = HB[HB_GUARD, j], y - qd
     if out[TRACKED, j] == 0.0 or not 0.0 < g < abs(e) or out[CSTATE, j] == 0.0:
@@ -267,7 +266,7 @@ def _released(
     if not int(out[CBITS, j]) & GUARDED:  # (a plant condition beyond the guard)
         return False
     T, v = HB[HB_TBLEND, j], Z[vrow, j]
-    return alarm or (e * v < 0.0 and abs(v) * T > g)
+    return out[RSINCE, j] > T or alarm or (e * v < 0.0 and abs(v) * T > g)
 
 
 @jitable

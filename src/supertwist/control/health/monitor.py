@@ -114,7 +114,8 @@ class HealthMonitor:
         tau = np.where(on, (k - self.k0) * self.dt / self.T, 1.0)
         self.k0[tau >= 1.0] = -1
         self.active = self.hold is not None or bool((self.k0 >= 0).any())
-        a, da, dda, b, db, ddb = blend_shapes(np.clip(tau, 0.0, 1.0))  # (all 0 at tau = 1)
+        # (the scalar shapes, elementwise on the per-joint tau; all 0 at tau = 1)
+        a, da, dda, b, db, ddb = blend_shapes(np.clip(tau, 0.0, 1.0))  # type: ignore[arg-type]
         T, dq, dv = self.T, self.dq, self.dv
         return (qd + a * dq + T * b * dv, vd + da * dq / T + db * dv,
                 ad + dda * dq / (T * T) + ddb * dv / T)  # fmt: skip
@@ -205,12 +206,12 @@ class HealthMonitor:
             self.condition_log.append({"joint": self.names[j], "start": t, "end": t,
                                        "condition": flag_names(int(out[FLAGS, j]))})  # fmt: skip
         now = {int(j) for j in np.flatnonzero(out[CSTATE] != 0.0)}
-        for j in sorted(now - set(self.open_conditions)):
-            entry = {"joint": self.names[j], "start": t - (nf - 1) * self.dt, "end": None,
-                     "condition": flag_names(int(out[CBITS, j]))}  # fmt: skip
+        for i in sorted(now - set(self.open_conditions)):
+            entry = {"joint": self.names[i], "start": t - (nf - 1) * self.dt, "end": None,
+                     "condition": flag_names(int(out[CBITS, i]))}  # fmt: skip
             self.condition_log.append(entry)
-            self.open_conditions[j] = entry
-        for j in sorted(set(self.open_conditions) - now):
-            entry = self.open_conditions.pop(j)
+            self.open_conditions[i] = entry
+        for i in sorted(set(self.open_conditions) - now):
+            entry = self.open_conditions.pop(i)
             entry["end"] = t - (nf - 1) * self.dt
-            entry["condition"] = flag_names(int(out[CBITS, j]))
+            entry["condition"] = flag_names(int(out[CBITS, i]))
