@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import sys
+import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
@@ -79,7 +80,9 @@ def test_cross_check_open_loop_torque_replay_agrees_to_1e_6_rad(name):
     """One recorded torque sequence, 1 s at 1e-4 s, replayed through both engines built from
     the same URDF: without and with rotor inertia 0.1 and damping 1, no stop touched."""
     over = ["duration=1", "control_period=1e-4", "plant_substeps=1", "disturbances=[]"]
-    tau = st.simulate(st.load_scenario(name, over)).tau  # (a closed loop on the plain plant)
+    with warnings.catch_warnings():  # (only a torque source: ur5's loop, with the gains derived
+        warnings.simplefilter("ignore", st.RunawayWarning)  # without a disturbance, drifts off)
+        tau = st.simulate(st.load_scenario(name, over)).tau
     for extra in ([], ["plant.armature=0.1", "plant.damping=1.0"]):
         q_pin, lim_pin = _replay(name, extra, "pinocchio", tau)
         q_mj, lim_mj = _replay(name, extra, "mujoco", tau)
@@ -110,15 +113,17 @@ def test_the_perturbed_mjcf_asset_is_what_it_says_and_the_urdf_controller_drives
     )
     ratio = asset.model.body_mass[1:] / ref.model.body_mass[1:]
     assert np.all(np.abs(ratio - 1) <= 0.2 + 1e-6) and np.ptp(ratio) > 0.1
-    # the URDF-designed controller on the asset: without its rotor inertia (mass and inertia
-    # +-20%) it tracks; with it (an armature the gains ignore) it does not, but the restarts
-    # beyond the windup guard keep it from running away (docs/sim2sim.md)
-    no_arm = st.load_scenario("panda", [*MJ, f"plant.mjcf={ASSET}", "plant.armature=0"])
-    m = st.compute_metrics(st.simulate(no_arm))
-    assert max(m.rms_error) < 1e-3 and m.limit == []
+    # the scenario's controller (its nominal rotor inertia centres 0-0.1 kg m^2) on the asset,
+    # whose rotor inertia is 0.1 and masses and inertias +-20 %: it tracks (docs/sim2sim.md)
     r = st.simulate(sc)
-    assert max(st.compute_metrics(r).rms_error) > 0.05
+    m = st.compute_metrics(r)
+    assert max(m.rms_error) < 1e-4 and m.limit == []
     assert r.meta["plant_model"] == str(ASSET.resolve()) and np.isfinite(r.q).all()
+    # the asset without its rotor inertia, and a controller told so, tracks too
+    no_arm = st.load_scenario(
+        "panda", [*MJ, f"plant.mjcf={ASSET}", "plant.armature=0", "robot.armature=0"]
+    )
+    assert max(st.compute_metrics(st.simulate(no_arm)).rms_error) < 1e-3
     lo, hi = sc.plant.position_limits.T
     assert (r.q >= lo - 0.05).all() and (r.q <= hi + 0.05).all()  # (within the stops)
 
@@ -192,7 +197,8 @@ def test_collisions_keep_the_urdf_collision_geometry():
 
 def test_run_writes_a_normal_result_that_records_the_engine_and_reruns(tmp_path):
     out = tmp_path / "run"
-    args = ["run", "panda", "--out", str(out), "--quiet", "--no-figures", "--set", "duration=1"]
+    sets = ["--set", "duration=1", "--set", "blend_time=0.25"]  # (the second half: blended)
+    args = ["run", "panda", "--out", str(out), "--quiet", "--no-figures", *sets]
     assert main([*args, "--set", "plant.engine=mujoco"]) == 0
     meta = json.loads((out / "meta.json").read_text())
     assert meta["plant_engine"] == "mujoco" and meta["plant_model"] == "urdf" and meta["complete"]

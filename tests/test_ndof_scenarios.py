@@ -72,7 +72,7 @@ def _worst_rms(name, sets):
 def test_so100_needs_its_margin_for_the_reaching_transient_on_a_mismatched_plant():
     """docs/robot_stack.md: at margin 1.5 (no blend) so100-enc16 loses control from its 0.05 rad
     offset, and tracks when either the offset or the model mismatch is removed."""
-    low = ["gains.margin=1.5"]
+    low = ["gains.margin=1.5", "blend_time=0"]
     with pytest.warns(st.RunawayWarning, match="wrist_roll"):  # (simulate says it, too)
         assert _worst_rms("so100-enc16", low) > 0.1
     assert _worst_rms("so100-enc16", [*low, "initial.q0_offset=[0, 0, 0, 0, 0]"]) < 1e-3
@@ -97,3 +97,17 @@ def test_so100_tracks_at_the_default_margin_with_the_blend_and_its_bounds():
     assert run([]) < 1e-3
     with pytest.warns(st.RunawayWarning):
         assert run(["gains.blend_time=0"]) > 0.1
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["so100-enc16", "kinova-enc16"])
+def test_light_arms_track_at_the_default_margin_from_their_offset_over_three_noise_seeds(name):
+    """The default margin (1.5, no hand-set factor), the start 0.05 rad off the trajectory on
+    every joint, the start blend: rms <= 1e-3 rad for each of three noise seeds."""
+    sc = st.load_scenario(name)
+    gains = sc.config["gains"]
+    assert gains["margin"] == 1.5
+    offset = np.asarray(sc.q0) - sc.trajectory.sample(np.zeros(1))[0][0]
+    np.testing.assert_allclose(np.abs(offset), 0.05, atol=1e-12)
+    for seed in (0, 1, 2):
+        assert _worst_rms(name, [f"sensor.seed={seed}"]) <= 1e-3, seed

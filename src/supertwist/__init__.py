@@ -10,6 +10,7 @@ from .analysis.metrics import Metrics, compute_metrics
 from .control import (
     CONTROLLERS,
     SURFACES,
+    AdaptiveNTSTController,
     ComputedTorqueController,
     ComputedTorquePD,
     Controller,
@@ -37,7 +38,13 @@ from .errors import (
     UnknownRobotError,
     URDFError,
 )
-from .observers import OBSERVERS, HOSMObserver, LevantDifferentiator, Observer
+from .observers import (
+    OBSERVERS,
+    AdaptiveHOSMObserver,
+    HOSMObserver,
+    LevantDifferentiator,
+    Observer,
+)
 from .paper_arm import PaperArm
 from .registry import Registry
 from .robot import Robot, load_robot
@@ -65,6 +72,8 @@ __all__ = [
     "OBSERVERS",
     "SURFACES",
     "TRAJECTORIES",
+    "AdaptiveHOSMObserver",
+    "AdaptiveNTSTController",
     "ComputedTorqueController",
     "ComputedTorquePD",
     "ConfigError",
