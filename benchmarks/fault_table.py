@@ -290,17 +290,19 @@ def _draw_run(args: tuple[dict[str, Any], list[str], float]) -> dict[str, Any]:
 
 #: the nominal rotor inertia the scenario can declare: the centre of the declared range
 AUTO_ARMATURE = ['robot.armature="auto"', "uncertainty.armature=[0.0, 0.1]"]
+#: none in the nominal model (the URDF's), and none in the box the gains cover
+NO_ARMATURE = ["robot.armature=0", "uncertainty.armature=[0.0, 0.0]"]
 
 
 def rotor_run(case: str, learn: float = 1.0, nominal: Any = None) -> dict[str, Any]:
     """The rotor-inertia plant: ``ideal``, ``enc16-undeclared`` or ``panda-enc16``.
 
-    ``nominal``: None (the URDF's model, no rotor inertia), ``"auto"`` (declared: the
+    ``nominal``: None (the URDF's model, no rotor inertia, none in the box), ``"auto"`` (the
     scenario's ``[robot] armature = "auto"`` over ``[uncertainty] armature = [0, 0.1]``, the
     gains derived with it), or a number [kg m^2] set on the controller's model by hand.
     """
     name = "panda-enc16" if case == "panda-enc16" else "panda"
-    sc = _load(name, ROTOR + (AUTO_ARMATURE if nominal == "auto" else []))
+    sc = _load(name, ROTOR + (AUTO_ARMATURE if nominal == "auto" else NO_ARMATURE))
     if nominal not in (None, "auto"):  # (a nominal rotor inertia in the model, by hand)
         sc.robot.model.armature = np.full(sc.robot.dof, float(nominal))
     ctrl = sc.make_controller()
@@ -349,7 +351,7 @@ def stale() -> None:
     print("|---|---|---|---|")
     for window in (0.005, 0.01, 0.05):
         for nominal in (None, "auto"):
-            sc = _load("panda", ROTOR + (AUTO_ARMATURE if nominal else []))
+            sc = _load("panda", ROTOR + (AUTO_ARMATURE if nominal else NO_ARMATURE))
             ctrl = sc.make_controller()
             ctrl.health_config = dataclasses.replace(ctrl.health_config, stale_time=window)
             sensor = st.Sensor(resolution=ENC16)

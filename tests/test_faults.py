@@ -190,7 +190,8 @@ def test_the_panda_on_a_rotor_inertia_plant_with_an_undeclared_16_bit_encoder():
     rms over the second half is <= 2e-3 rad."""
     rotor = ["plant.armature=0.1", "plant.damping=1.0", "plant_substeps=10"]
     auto = ['robot.armature="auto"', "uncertainty.armature=[0.0, 0.1]"]
-    for sets in (rotor, [*rotor, *auto]):
+    none = ["robot.armature=0", "uncertainty.armature=[0.0, 0.0]"]  # (the URDF's model)
+    for sets in ([*rotor, *none], [*rotor, *auto]):
         sensor = st.Sensor(resolution=ENC16)
         L = _loop("panda", 5.0, over=sets, sensor=sensor)
         assert L["ctrl"].fault_log == []  # (no ride at all, so nothing latched)
