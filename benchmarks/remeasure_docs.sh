@@ -11,8 +11,8 @@
 # markers are rewritten in place (--write); the steps marked HAND print what has to be copied
 # into the page by hand. The prose around every table quotes its numbers: read `git diff docs/`
 # afterwards and bring the prose along. About 4 minutes here (2 shared cores).
-set -e
-PY=${PY:-.venv/bin/python}
+set -e -o pipefail
+PY=${PY:-$PWD/.venv/bin/python}
 RUN="nice -n 10 $PY"
 OUT=${OUT:-/tmp/remeasure_docs}
 mkdir -p "$OUT"

@@ -28,8 +28,8 @@ def test_ndof_scenario_tracks_within_limits(name):
 ENC16 = {
     "panda-enc16": 1e-3,  # 3.4e-4
     "ur5-enc16": 1e-3,  # 1.9e-4
-    "ur3-enc16": 1e-3,  # 9.0e-4
-    "ur10-enc16": 3e-3,  # 1.9e-3: above the 1e-3 goal (the wrists; docs/robot_stack.md)
+    "ur3-enc16": 1e-3,  # 7.7e-4
+    "ur10-enc16": 3e-3,  # 1.7e-3: above the 1e-3 goal (the wrists; docs/robot_stack.md)
     "kinova-enc16": 1e-3,  # 8.0e-4 (8.0-9.3e-4 over noise seeds 0-2)
     "z1-enc16": 1e-3,  # 1.5e-4
     "xarm7-enc16": 1e-3,  # 4.6e-4
