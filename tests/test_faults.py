@@ -168,7 +168,9 @@ def test_every_panda_encoder_frozen_for_2_s_is_reacquired_and_tracks_again_withi
 def test_a_joint_blocked_for_1_s_is_a_plant_condition_and_never_switches_feedback_off(name):
     """An obstacle holds joint 1 for 1 s: flagged and logged (beyond the windup guard), the
     integrator held; no sensor fault, no reaction, the measurement always used; back under 10x
-    the error before within 1.5 s of the release."""
+    the error before within 1.5 s of the release, and no swing at the release (the joint
+    restarts as it moves back: the torque built against the obstacle goes; without that
+    restart the panda's joint 1 swung 2.5 rad)."""
     t1 = T0 + 1.0
     L = _loop(name, t1 + 1.6, extra=_blocked(T0, t1, 0))
     ctrl, t = L["ctrl"], L["t"]
@@ -181,6 +183,8 @@ def test_a_joint_blocked_for_1_s_is_a_plant_condition_and_never_switches_feedbac
     assert blocked and blocked[0]["start"] < t1
     assert "tracking error beyond the windup guard (integrator held)" in blocked[0]["condition"]
     assert _back_within(L, t1) <= 1.5
+    during = L["e"][(t >= T0) & (t < t1)].max()
+    assert L["e"][t >= t1].max() <= 1.25 * during  # (measured: paper 1.15x, panda 0.42x)
 
 
 def test_the_panda_on_a_rotor_inertia_plant_with_an_undeclared_16_bit_encoder():

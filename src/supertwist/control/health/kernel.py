@@ -261,12 +261,15 @@ def _released(
     reference faster than the guard over the blend time).
     """
     g, e = HB[HB_GUARD, j], y - qd
-    if out[TRACKED, j] == 0.0 or not 0.0 < g < abs(e) or out[CSTATE, j] == 0.0:
-        return False
-    if not int(out[CBITS, j]) & GUARDED:  # (a plant condition beyond the guard)
+    if out[TRACKED, j] == 0.0 or not 0.0 < g < abs(e):
         return False
     T, v = HB[HB_TBLEND, j], Z[vrow, j]
-    return out[RSINCE, j] > T or alarm or (e * v < 0.0 and abs(v) * T > g)
+    back = e * v < 0.0 and abs(v) * T > g  # (moving back towards its reference, fast)
+    if back and out[RSINCE, j] <= T:  # (RSINCE: inf until a first restart)
+        return True  # (released after a restart: the torque built against the obstacle goes)
+    if out[CSTATE, j] == 0.0 or not int(out[CBITS, j]) & GUARDED:
+        return False  # (not a plant condition beyond the guard)
+    return out[RSINCE, j] > T or alarm or back
 
 
 @jitable
