@@ -154,9 +154,9 @@ def test_a_frozen_encoder_for_2_s_rides_stops_reacquires_and_tracks_again(name, 
 
 
 def test_every_panda_encoder_frozen_for_2_s_is_reacquired_and_tracks_again_within_2_5_s():
-    """Without any position the panda drifts during the stop (2.6 rad here); after the samples
-    return it comes back at its torque limits (1.9 s measured), never latched. A real arm
-    would brake instead (``reaction = "raise"``)."""
+    """Without any position the panda drifts during the stop (3.0 rad here); after the samples
+    return it comes back at its torque limits (1.4 s measured; 1.6 s in the fault table's
+    loop), never latched. A real arm would brake instead (``reaction = "raise"``)."""
     t1 = T0 + 2.0
     L = _loop("panda", t1 + 2.6, y_fn=_frozen(T0, t1))
     ctrl = L["ctrl"]
