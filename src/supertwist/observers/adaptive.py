@@ -31,6 +31,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
+from .._jit import jitable
 from ..params import Param, num
 from .base import OBSERVERS
 from .differentiator import SPEC as DIFFERENTIATOR_SPEC
@@ -76,6 +77,18 @@ def innovation_threshold(resolution: float, noise: float) -> float:
     return 3.0 * float(resolution) + 3.0 * float(noise)
 
 
+@jitable
+def adapted_gains(
+    Z: np.ndarray, j: int, y: float, P: np.ndarray, h: float
+) -> tuple[float, float, float]:
+    """Joint j's scale adapted on the innovation ``y - z0`` (stored), and the gains at it."""
+    c = adapt_scale(Z[SCALE, j], abs(y - Z[0, j]) > P[R.threshold, j], False,
+                    P[R.up, j], P[R.down, j], P[R.c_max, j], h)  # fmt: skip
+    Z[SCALE, j] = c
+    c2 = c * c
+    return P[R.a1, j] * c, P[R.a2, j] * c2, P[R.a3, j] * c2 * c
+
+
 @OBSERVERS.register(
     "hosm-adaptive", "HOSM observer whose bound L rises per joint while the innovation is large"
 )
@@ -112,22 +125,16 @@ class AdaptiveHOSMObserver(HOSMObserver):
         Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray, h: float
     ) -> None:
         """The adaptation on ``y - z0``, then one explicit Euler step from the sample y."""
-        c = adapt_scale(Z[SCALE, j], abs(y - Z[0, j]) > P[R.threshold, j], False,
-                        P[R.up, j], P[R.down, j], P[R.c_max, j], h)  # fmt: skip
-        Z[SCALE, j] = c
-        c2 = c * c
-        explicit_step(Z, j, y, f0, P[R.a1, j] * c, P[R.a2, j] * c2, P[R.a3, j] * c2 * c, h)
+        a1, a2, a3 = adapted_gains(Z, j, y, P, h)
+        explicit_step(Z, j, y, f0, a1, a2, a3, h)
 
     @staticmethod
     def kernel_implicit(
         Z: np.ndarray, j: int, y: float, y1: float, f0: float, P: np.ndarray, h: float
     ) -> None:
         """The adaptation on ``y - z0``, then one implicit Euler step at the new sample y1."""
-        c = adapt_scale(Z[SCALE, j], abs(y - Z[0, j]) > P[R.threshold, j], False,
-                        P[R.up, j], P[R.down, j], P[R.c_max, j], h)  # fmt: skip
-        Z[SCALE, j] = c
-        c2 = c * c
-        implicit_step(Z, j, y1, f0, P[R.a1, j] * c, P[R.a2, j] * c2, P[R.a3, j] * c2 * c, h)
+        a1, a2, a3 = adapted_gains(Z, j, y, P, h)
+        implicit_step(Z, j, y1, f0, a1, a2, a3, h)
 
     def row_values(self) -> dict[str, Any]:
         """The gains at L0, the threshold (at least ``30 a3 dt^3``) and the rates per period."""
