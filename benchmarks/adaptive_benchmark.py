@@ -29,7 +29,7 @@ import supertwist as st
 HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
-from run_benchmarks import _recorded, _timed_updates  # noqa: E402
+from run_benchmarks import interleaved_updates  # noqa: E402
 
 START, END = "<!-- adaptive-benchmark:start -->", "<!-- adaptive-benchmark:end -->"
 
@@ -79,15 +79,7 @@ def measure(blocks: int, per_block: int) -> list[dict[str, Any]]:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             scs = {k: st.load_scenario(name, _overrides(name, v)) for k, v in VARIANTS.items()}
-            rec = {k: _recorded(sc, blocks * per_block + 1) for k, sc in scs.items()}
-        ctrls = {k: sc.make_controller() for k, (sc, _) in rec.items()}
-        for k, (_, r) in rec.items():
-            ctrls[k].reset(0.0, r.q_meas[0])
-            ctrls[k].update(0.0, r.q_meas[0], r.q_des[0], r.v_des[0], r.a_des[0])
-        times: dict[str, list[float]] = {k: [] for k in scs}
-        for b in range(blocks):
-            for k in scs:
-                times[k].append(_timed_updates(ctrls[k], rec[k][1], 1 + b * per_block, per_block))
+            ctrls, times = interleaved_updates(scs, blocks, per_block)
         base = float(np.median(times["fixed gains (hosm + ntstc)"]))
         for k, t in times.items():
             us = float(np.median(t))

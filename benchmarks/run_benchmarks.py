@@ -200,6 +200,26 @@ def scaling(blocks: int, per_block: int) -> list[dict[str, Any]]:
     return rows
 
 
+def interleaved_updates(
+    scs: dict[str, Any], blocks: int, per_block: int
+) -> tuple[dict[str, Any], dict[str, list[float]]]:
+    """Each scenario's controller replaying a recorded run of its own, in interleaved blocks.
+
+    Returns the controllers (after the replay) and, per key, the mean update time of each
+    block [s] (:func:`_timed_updates`).
+    """
+    rec = {k: _recorded(sc, blocks * per_block + 1) for k, sc in scs.items()}
+    ctrls = {k: sc.make_controller() for k, (sc, _) in rec.items()}
+    for k, (_, r) in rec.items():
+        ctrls[k].reset(0.0, r.q_meas[0])
+        ctrls[k].update(0.0, r.q_meas[0], r.q_des[0], r.v_des[0], r.a_des[0])
+    times: dict[str, list[float]] = {k: [] for k in scs}
+    for b in range(blocks):
+        for k in scs:
+            times[k].append(_timed_updates(ctrls[k], rec[k][1], 1 + b * per_block, per_block))
+    return ctrls, times
+
+
 # ---------------------------------------------------------------------------- (d) extensions
 EXTENSIONS = {
     "ntstc (built-in)": [],
@@ -220,15 +240,7 @@ def extensions(blocks: int, per_block: int) -> list[dict[str, Any]]:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             scs = {k: st.load_scenario(robot, v) for k, v in EXTENSIONS.items()}
-        rec = {k: _recorded(sc, blocks * per_block + 1) for k, sc in scs.items()}
-        ctrls = {k: sc.make_controller() for k, (sc, _) in rec.items()}
-        for k, (_, r) in rec.items():
-            ctrls[k].reset(0.0, r.q_meas[0])
-            ctrls[k].update(0.0, r.q_meas[0], r.q_des[0], r.v_des[0], r.a_des[0])
-        times: dict[str, list[float]] = {k: [] for k in scs}
-        for b in range(blocks):
-            for k in scs:
-                times[k].append(_timed_updates(ctrls[k], rec[k][1], 1 + b * per_block, per_block))
+        _, times = interleaved_updates(scs, blocks, per_block)
         base = float(np.median(times["ntstc (built-in)"]))
         for k, t in times.items():
             us = float(np.median(t))
