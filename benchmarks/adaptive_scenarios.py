@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 import warnings
 from pathlib import Path
 from typing import Any
@@ -22,6 +23,9 @@ import numpy as np
 
 import supertwist as st
 from supertwist.analysis.status import classify
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from adaptive_sweep import Peaks  # noqa: E402  (the controller recording its peak bounds)
 
 SCENARIOS = ("paper", "paper-tuned", "panda", "ur5", "kinova", "z1", "panda-enc16", "ur3-enc16",
              "ur5-enc16", "ur10-enc16", "kinova-enc16", "z1-enc16", "xarm7-enc16",
@@ -43,39 +47,6 @@ def variants(sc: Any) -> dict[str, list[str]]:
     return {"fixed": fixed, "obs": obs, "law-e": fixed + law, "both": obs + law}
 
 
-class _Peaks:
-    """The controller, recording the largest L / L0 and C / C0 reached."""
-
-    def __init__(self, ctrl: Any) -> None:
-        self.ctrl, self.uses_oracle, self.dt = ctrl, ctrl.uses_oracle, ctrl.dt
-        self.L = self.C = 1.0
-        self._L = getattr(ctrl.observer, "bound", None)
-        self._C = getattr(ctrl, "bound", None)
-        self._L0 = self._L() if self._L else None
-        self._C0 = self._C() if self._C else None
-
-    def reset(self, t0: float, y0: Any, v0: Any = None) -> None:
-        self.ctrl.reset(t0, y0, v0)
-
-    def advance(self, steps: int, y: Any, qd: Any, vd: Any, ad: Any) -> Any:
-        tau = self.ctrl.advance(steps, y, qd, vd, ad)
-        if self._L is not None:
-            self.L = max(self.L, float(np.max(self._L() / self._L0)))
-        if self._C is not None:
-            self.C = max(self.C, float(np.max(self._C() / self._C0)))
-        return tau
-
-    def update(self, t: float, y: Any, qd: Any, vd: Any, ad: Any) -> Any:
-        return self.ctrl.update(t, y, qd, vd, ad)
-
-    def signals(self) -> Any:
-        return self.ctrl.signals()
-
-    @property
-    def estimates(self) -> Any:
-        return self.ctrl.estimates
-
-
 def run(name: str) -> list[dict[str, Any]]:
     """The four designs on one scenario."""
     with warnings.catch_warnings():
@@ -84,14 +55,14 @@ def run(name: str) -> list[dict[str, Any]]:
         rows = []
         for label, over in variants(base).items():
             sc = st.load_scenario(name, over)
-            peak = _Peaks(sc.controller)
+            peak = Peaks(sc.controller)
             r = st.simulate(sc, controller=peak)
             m = st.compute_metrics(r)
             status = classify(r, sc.robot.effort_limits, m, resolution=sc.sensor.resolution)
             rows.append({
                 "scenario": name, "design": label, "rms_worst": float(max(m.rms_error)),
                 "tv": float(np.sum(m.control_tv)), "status": status.status,
-                "L_peak": peak.L, "C_peak": peak.C,
+                "L_peak": float(peak.L.max()), "C_peak": float(peak.C.max()),
             })  # fmt: skip
     return rows
 

@@ -183,7 +183,7 @@ def run_draw(args: tuple[dict[str, Any], dict[str, Any], str, str, bool, float])
 
         ctrl.health_bounds = no_stale_test  # type: ignore[method-assign]
     ctrl.blend.time = blend  # (the reference from the measured start, over `blend` s)
-    peak = _Peaks(ctrl)
+    peak = Peaks(ctrl)
     t0 = time.perf_counter()
     row: dict[str, Any] = {"draw": d["index"], "design": design}
     try:
@@ -202,7 +202,7 @@ def run_draw(args: tuple[dict[str, Any], dict[str, Any], str, str, bool, float])
     return row
 
 
-class _Peaks:
+class Peaks:
     """The controller, recording the largest L / L0 and C / C0 each joint reached."""
 
     def __init__(self, ctrl: Any) -> None:
