@@ -15,6 +15,7 @@ half) and the control total variation summed over joints.
 from __future__ import annotations
 
 import argparse
+import sys
 import warnings
 from collections.abc import Callable
 from pathlib import Path
@@ -23,6 +24,9 @@ from typing import Any
 import numpy as np
 
 import supertwist as st
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from report import simulated, write_marked  # noqa: E402  (benchmarks/: the script's folder)
 
 DOC = Path(__file__).resolve().parents[1] / "docs" / "robot_stack.md"
 Q16 = "9.5874e-05"  # [rad], 2 pi / 2^16
@@ -33,11 +37,8 @@ def run(name: str, sets: list[str]) -> dict[str, Any]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sc = st.load_scenario(name, sets)
-        status = "ok"
-        try:
-            r = st.simulate(sc)
-        except st.SimulationError as exc:
-            r, status = exc.result, "diverged"  # type: ignore[attr-defined]
+        r, diverged = simulated(sc)
+        status = "diverged" if diverged else "ok"
     m = st.compute_metrics(r)
     peak = float((np.abs(r.tau).max(axis=0) / sc.robot.effort_limits).max())
     return {"rms": max(m.rms_error), "tv": float(sum(m.control_tv)), "status": status,
@@ -131,10 +132,7 @@ def period_check() -> list[str]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sc = st.load_scenario("so100-enc16", over)
-        try:
-            r = st.simulate(sc)
-        except st.SimulationError as exc:
-            r = exc.result  # type: ignore[attr-defined]
+        r, _ = simulated(sc)
     est = max(sc.config["gains"]["derived"]["sampling_error"])
     rms = max(st.compute_metrics(r).rms_error)
     return [
@@ -220,7 +218,6 @@ def main() -> None:
         "--write", action="store_true", help="rewrite the tables in docs/robot_stack.md"
     )
     args = ap.parse_args()
-    from report import write_marked
 
     unknown = sorted(set(args.tables) - set(TABLES))
     if unknown:

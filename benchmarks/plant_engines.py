@@ -22,6 +22,7 @@ or ``<!-- actuator:start/end -->`` markers of their page.
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 import warnings
 from pathlib import Path
@@ -32,6 +33,9 @@ import numpy as np
 import supertwist as st
 from supertwist.scenarios import builtin_scenarios
 from supertwist.sim.plants import make_plant
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from report import simulated, write_marked  # noqa: E402  (benchmarks/: the script's folder)
 
 #: engine label -> ``--set`` overrides
 ENGINES = {
@@ -91,11 +95,8 @@ def scenario_table(names: list[str]) -> list[dict[str, Any]]:
     for name in names:
         for engine in ("pinocchio", "mujoco"):
             sc = _load(name, [f"plant.engine={engine}"])
-            status = "ok"
-            try:
-                r = st.simulate(sc)
-            except st.SimulationError as exc:
-                r, status = exc.result, "diverged"  # type: ignore[attr-defined]
+            r, diverged = simulated(sc)
+            status = "diverged" if diverged else "ok"
             m = st.compute_metrics(r)
             rows.append({"scenario": name, "engine": engine, "status": status,
                          "rms_worst": max(m.rms_error), "tv_worst": max(m.control_tv),
@@ -127,12 +128,8 @@ def actuator_table(
             rms, status = [], set()
             for seed in range(seeds):
                 sc = _load(scenario, [f"plant.engine={engine}", f"sensor.seed={seed}", *over])
-                try:
-                    r = st.simulate(sc)
-                    status.add(sc.controller.health.status)
-                except st.SimulationError as exc:
-                    r = exc.result  # type: ignore[attr-defined]
-                    status.add("diverged")
+                r, diverged = simulated(sc)
+                status.add("diverged" if diverged else sc.controller.health.status)
                 rms.append(max(st.compute_metrics(r).rms_error))
             rows.append({"engine": engine, "actuator": label, "rms": rms, "status": status})
     return rows
@@ -239,7 +236,6 @@ def _emit(lines: list[str], line: str) -> None:
 
 
 def _write(page: str, name: str, lines: list[str]) -> None:
-    from report import write_marked  # benchmarks/ (the script's folder)
 
     path, start, end = DOCS / page, f"<!-- {name}:start -->", f"<!-- {name}:end -->"
     if start not in path.read_text():

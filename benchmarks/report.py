@@ -9,6 +9,16 @@ from typing import Any
 GOALS = {"panda": 2.0, "paper": 3.0}
 
 
+def simulated(sc: Any) -> tuple[Any, bool]:
+    """``st.simulate(sc)``, or the partial result of a run that lost control: (result, diverged)."""
+    import supertwist as st
+
+    try:
+        return st.simulate(sc), False
+    except st.SimulationError as exc:
+        return exc.result, True  # type: ignore[attr-defined]
+
+
 def _yes(ok: bool) -> str:
     return "yes" if ok else "**no**"
 
