@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING, Any
 
 from ..params import Spec
 from ..registry import Registry
+from .gains.table import told_sensor
 
 if TYPE_CHECKING:
     from ..robot import Robot
@@ -70,13 +71,9 @@ def make_controller(name: str, robot: Robot, dt: float, config: dict[str, Any]) 
     if blend is not None:
         blend.time = float(config.get("blend_time", 0.0) or 0.0)
     health = getattr(ctrl, "health_config", None)
-    told = config.get("uncertainty") or {}
-    sensor = dict(config.get("sensor") or {})
-    sensor.update({k: told[k] for k in ("noise_std", "resolution") if told.get(k) is not None})
-    if health is not None and isinstance(sensor, dict):
+    if health is not None:
+        noise, resolution = told_sensor(config)
         ctrl.health_config = dataclasses.replace(  # type: ignore[attr-defined]
-            health,
-            noise=float(sensor.get("noise_std", 0.0) or 0.0),
-            resolution=float(sensor.get("resolution", 0.0) or 0.0),
+            health, noise=noise, resolution=resolution
         )
     return ctrl

@@ -30,7 +30,7 @@ from .derivation import (
     largest_period,
     sampling_error,
 )
-from .table import check_moved_keys, resolved_table, uncertainty_from_config
+from .table import check_moved_keys, resolved_table, told_sensor, uncertainty_from_config
 
 if TYPE_CHECKING:
     from ...robot import Robot
@@ -191,12 +191,7 @@ class AutoContext:
         if off is None:
             off = np.asarray(q0) - trajectory.sample(np.zeros(1))[0][0]  # (from qd(0))
         self.initial_error = float(np.abs(np.asarray(off, dtype=float)).max())
-        told = {**(cfg.get("sensor") or {}), **{  # (the sensor the controller is told of)
-            k: v for k, v in (cfg.get("uncertainty") or {}).items()
-            if k in ("resolution", "noise_std") and v is not None
-        }}  # fmt: skip
-        self.resolution = float(told.get("resolution", 0.0) or 0.0)
-        self.noise = float(told.get("noise_std", 0.0) or 0.0)
+        self.noise, self.resolution = told_sensor(cfg)
 
     @property
     def bounds(self) -> tuple[DerivedGains, dict[str, Any], Uncertainty]:

@@ -192,6 +192,17 @@ def uncertainty_from_config(
     )
 
 
+def told_sensor(cfg: Mapping[str, Any]) -> tuple[float, float]:
+    """(noise_std, resolution) [rad] of the sensor the controller is told of.
+
+    Those of ``[uncertainty]`` where it sets them, else the ``[sensor]`` table's (0 when absent).
+    """
+    told = dict(cfg.get("sensor") or {})
+    unc = cfg.get("uncertainty") or {}
+    told.update({k: unc[k] for k in ("noise_std", "resolution") if unc.get(k) is not None})
+    return float(told.get("noise_std", 0.0) or 0.0), float(told.get("resolution", 0.0) or 0.0)
+
+
 def resolved_table(u: Uncertainty, cfg: Mapping[str, Any]) -> dict[str, Any]:
     """The ``[uncertainty]`` table with every default written as the number it resolved to."""
     m, i, p = u.ranges()
