@@ -28,8 +28,19 @@ from supertwist.control.health.checks import (
     HealthBounds,
     HealthConfig,
 )
-from supertwist.control.health.kernel import accept, sample_fault
-from supertwist.control.saturation import FLAGS, NQ, NROWS, QREF, RIDE, STAGE, Y_ACC, Y_LAST
+from supertwist.control.health.kernel import accept, rewind, sample_fault, snapshot
+from supertwist.control.saturation import (
+    FLAGS,
+    NQ,
+    NROWS,
+    QREF,
+    RIDE,
+    SH_P,
+    SH_V,
+    STAGE,
+    Y_ACC,
+    Y_LAST,
+)
 from supertwist.sim.plants import make_plant
 
 #: the fault's start [s]: after the start transient (paper: 2.7e-8 rad over [1.5, 2) s)
@@ -60,7 +71,8 @@ def _loop(name, T, y_fn=None, extra=None, over=(), health=None, sensor=None):
     plant = make_plant(sc)
     dt, sub = sc.control_period, int(sc.plant_substeps)
     ctrl.reset(0.0, plant.q.copy() if sensor is None else sensor(plant.q.copy()))
-    log = {k: [] for k in ("t", "e", "ej", "tau", "status", "reaction", "v_hat", "d_hat", "flags")}
+    log = {k: [] for k in ("t", "e", "ej", "qe", "tau", "status", "reaction", "v_hat", "d_hat",
+                           "flags")}  # fmt: skip
     bounds = ctrl.health_bounds()
     for k in range(int(round(T / dt))):
         t = k * dt
@@ -68,9 +80,10 @@ def _loop(name, T, y_fn=None, extra=None, over=(), health=None, sensor=None):
         y = plant.q.copy() if sensor is None else sensor(plant.q.copy())
         y = y if y_fn is None else y_fn(t, y)
         tau = ctrl.update(t, y, qd, vd, ad).copy()
-        _, v_hat, d_hat = ctrl.estimates
+        q_hat, v_hat, d_hat = ctrl.estimates
         ej = np.abs(plant.q - qd)
-        for key, val in (("t", t), ("e", ej.max()), ("ej", ej), ("tau", tau), ("v_hat", v_hat),
+        for key, val in (("t", t), ("e", ej.max()), ("ej", ej), ("qe", np.abs(plant.q - q_hat)),
+                         ("tau", tau), ("v_hat", v_hat),
                          ("d_hat", d_hat), ("flags", ctrl.out[FLAGS].astype(np.int64).copy()),
                          ("status", ctrl.health.status),
                          ("reaction", ctrl.health.reaction)):  # fmt: skip
@@ -130,15 +143,22 @@ def _blocked(t0, t1, j):
 def test_a_frozen_encoder_for_2_s_rides_stops_reacquires_and_tracks_again(name, joints):
     """Stale samples ride on the prediction for ride_time, then the stop reaction (feedback on
     the prediction, never gravity or hold); when the samples change the joint re-acquires and
-    the error is back under 10x its value before the fault within 1.5 s."""
+    the error is back under 10x its value before the fault within 1.5 s. One frozen encoder is
+    seen after stale_time, and its ride starts from the estimates the model carries from the
+    last fresh sample: over the first 0.5 s of the ride the estimate stays within 0.15 rad of
+    the arm (measured: paper 4.5e-3 and 8.0e-3, panda 0.03 and 0.08; from the observer's own
+    state, seen after 50 ms and 0.7 s: 0.14 and 4.6-5.3 rad)."""
     t1 = T0 + 2.0
     L = _loop(name, t1 + 1.6, y_fn=_frozen(T0, t1, joints))
     ctrl, t, dt = L["ctrl"], L["t"], L["dt"]
     cfg = ctrl.health_config
     frozen = list(range(ctrl.n)) if joints is None else joints
     replaced = np.flatnonzero((L["flags"][:, frozen[0]] & SAMPLE_REPLACED) != 0)
-    t_det = t[replaced[0]]  # (one joint: its sample repeated for stale_time, and the
-    assert T0 <= t_det <= T0 + 1.0  # prediction away from it: 50-700 ms measured)
+    t_det = t[replaced[0]]  # (every joint: in a period; one: its sample repeated stale_time)
+    assert T0 <= t_det <= T0 + (dt if joints is None else cfg.stale_time + 2 * dt)
+    ride = (t >= t_det) & (t < t_det + 0.5)
+    if joints is not None:
+        assert L["qe"][ride][:, joints].max() <= 0.15
     log = {e["joint"]: e for e in ctrl.fault_log}
     assert set(log) == {ctrl.robot.joint_names[j] for j in frozen}
     for e in log.values():
@@ -324,15 +344,41 @@ def _bounds(n=2, **kw):
 
 def test_a_repeated_sample_is_stale_only_while_the_reference_moves():
     """A joint slowed by friction repeats its sample while its reference barely moves: not a
-    fault, however long; the same repeats while the reference moves 3 quanta are stale."""
+    fault, however long; the same repeats while the reference moves 3 quanta are stale once
+    the prediction has left the sample."""
     HB = _bounds(stale_periods=50.0, stale_counts=3.0)
     out = np.zeros((NROWS, 2))
     out[Y_LAST], out[Y_ACC], out[QREF] = 0.1, 0.1, np.nan
     for k in range(1000):  # the reference creeps 2 quanta over 1000 periods
-        assert sample_fault(out, HB, 0, 0.1, 2e-4 * k / 1000, 0.1 + 1e-3, 1e-3, False) == 0
+        assert sample_fault(out, HB, 0, 0.1, 2e-4 * k / 1000, 0.1 + 1e-3, 0.0, 1e-3, False) == 0
     assert out[NQ, 0] == 1000
-    flags = sample_fault(out, HB, 0, 0.1, 1e-3, 0.1 + 1e-3, 1e-3, False)  # it moved 10 quanta
+    flags = sample_fault(out, HB, 0, 0.1, 1e-3, 0.1 + 1e-3, 0.0, 1e-3, False)  # it moved 10 quanta
     assert flags & STALE_SAMPLE and flags & SAMPLE_REPLACED
+
+
+@pytest.mark.parametrize("v, stale", [(0.5, True), (0.0, False)], ids=["moving", "held"])
+def test_a_sample_that_stops_is_stale_at_the_window_when_the_joint_was_moving(v, stale):
+    """At the end of the stale window the velocity estimate of the last fresh sample decides
+    (the observer's prediction follows a frozen sample): a joint moving at 0.5 rad/s whose
+    sample stops while its reference moves on is stale after exactly stale_periods; a joint
+    held still (an obstacle) whose sample stops is not. The shadow carries the last fresh
+    estimates on the model meanwhile, and the ride starts from it (``rewind``)."""
+    HB = _bounds(stale_periods=50.0, stale_counts=3.0)
+    out, Z, X = np.zeros((NROWS, 2)), np.zeros((3, 2)), np.zeros((1, 2))
+    Z[:, 0], X[0, 0] = (0.1, v, 0.2), 7.0  # the estimates at the last fresh sample
+    snapshot(Z, X, out, 0, (0, 1, 2), 1)
+    out[Y_LAST], out[Y_ACC], out[QREF] = 0.1, 0.1, 0.0
+    Z[:, 0], X[0, 0] = (0.1, 0.0, 5.0), -3.0  # the observer followed the repeated sample
+    f0, ho = 1.0, 1e-3
+    for k in range(1, 51):
+        flags = sample_fault(out, HB, 0, 0.1, 1e-3 * k, 0.1, f0, ho, False)  # (pred = y)
+        assert bool(flags & STALE_SAMPLE) == (stale and k == 50), k
+    assert out[NQ, 0] == 50
+    T = 50 * ho  # the shadow: v + (f0 + d) t, its position integrated by the same steps
+    assert out[SH_V, 0] == pytest.approx(v + (f0 + 0.2) * T)
+    assert out[SH_P, 0] == pytest.approx(0.1 + v * T + (f0 + 0.2) * ho * ho * 50 * 51 / 2)
+    rewind(Z, X, out, HB, 0, (0, 1, 2), 1)
+    assert (Z[0, 0], Z[1, 0], Z[2, 0], X[0, 0]) == (out[SH_P, 0], out[SH_V, 0], 0.2, 7.0)
 
 
 def test_reacquisition_restarts_the_estimates_at_the_measurement_over_two_samples():

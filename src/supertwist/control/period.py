@@ -28,6 +28,7 @@ from .health.checks import (
     REACTION,
     RESTARTED,
     RESUMED,
+    SAMPLE_REPLACED,
     SATURATED,
     W_CLAMPED,
 )
@@ -37,10 +38,12 @@ from .health.kernel import (
     clamps,
     condition,
     dropped,
+    rewind,
     ride,
     sample_fault,
+    snapshot,
 )
-from .saturation import D_HAT, FLAGS, HOLD, Q_HAT, RIDE, STAGE, TRACKED, V_HAT, Y_USED, S, U
+from .saturation import D_HAT, FLAGS, HOLD, NQ, Q_HAT, RIDE, STAGE, TRACKED, V_HAT, Y_USED, S, U
 
 __all__ = ["EVENT", "FAULT", "OK", "PERIOD_SIG", "REJECTED", "no_step", "pack", "period_kernel"]
 
@@ -112,6 +115,7 @@ def _checked(
     y, qd, vd, pred = sample
     prow, vrow, drow = rows
     if fault:
+        rewind(Z, X, out, HB, j, rows, nclamp)
         y, flags = ride(Z, j, y, fault, out, prow), fault
     else:
         flags = accept(Z, j, y, qd, abs(y - pred), out, HB, rows, ho, h)
@@ -190,7 +194,7 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
             yj, qdj, vdj, flags = y[j], qd[j], vd[j], 0
             if do_obs:
                 pred = Z[prow, j] + ho * Z[vrow, j]  # (the sample the prediction expects)
-                fault = sample_fault(out, HB, j, yj, qdj, pred, ho, drop)
+                fault = sample_fault(out, HB, j, yj, qdj, pred, f0[j], ho, drop)
                 obs_step(Z, j, y_prev[j], pred if fault else yj, f0[j], PO, ho)
                 yj, qdj, vdj, flags = _checked(
                     Z, X, out, HB, j, (yj, qdj, vdj, pred), fault, (prow, vrow, drow), ho, h,
@@ -219,6 +223,8 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
             out[Q_HAT, j] = Z[prow, j]
             out[V_HAT, j] = Z[vrow, j]
             out[D_HAT, j] = Z[drow, j]
+            if do_obs and out[NQ, j] == 0.0 and not flags & SAMPLE_REPLACED:
+                snapshot(Z, X, out, j, (prow, vrow, drow), nclamp)
         return code
 
     return period

@@ -26,6 +26,10 @@ __all__ = [
     "HOLD",
     "INNOV",
     "IVAR",
+    "LAST_D",
+    "LAST_P",
+    "LAST_V",
+    "LAST_W",
     "LO",
     "NROWS",
     "NQ",
@@ -36,6 +40,8 @@ __all__ = [
     "RIDE",
     "RSINCE",
     "S",
+    "SH_P",
+    "SH_V",
     "STAGE",
     "TAU",
     "TRACKED",
@@ -55,14 +61,17 @@ __all__ = [
 #: raw sample, the last accepted one, the periods it has repeated, the reference when it last
 #: changed, the learned quantum and innovation variance, the re-acquisition stage, the flags
 #: that started the ride, the plant condition's count, state (1: in it) and flags, 1 once the
-#: joint has tracked within the windup guard since the reset, and the time since its last
-#: restart beyond the guard [s]
+#: joint has tracked within the windup guard since the reset, the time since its last
+#: restart beyond the guard [s]; the estimates (position, velocity, disturbance) and the law's
+#: integrator at the last fresh sample, and the shadow: that position and velocity carried on
+#: the model while the sample repeats (supertwist.control.health.kernel.rewind)
 Q_HAT, V_HAT, D_HAT, S, TAU, U, HOLD, LO, HI, Y_USED, INNOV, FLAGS, RIDE, Y_LAST = range(14)
 Y_ACC, NQ, QREF, QEFF, IVAR, STAGE, CAUSE, CCOUNT, CSTATE, CBITS, TRACKED = range(14, 25)
 RSINCE = 25
+LAST_P, LAST_V, LAST_D, LAST_W, SH_P, SH_V = range(26, 32)
 #: the ride's length (the name of earlier releases: consecutive faulty periods)
 FCOUNT = RIDE
-NROWS = 26
+NROWS = 32
 #: the first rows, the signals a simulation records: q_hat, v_hat, d_hat, s, tau
 NSIGNALS = 5
 

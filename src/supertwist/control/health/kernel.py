@@ -5,16 +5,19 @@ Per joint j, in the order :func:`~supertwist.control.period.period_kernel` calls
 1. :func:`sample_fault`, before the observer's step: is the raw sample a sensor fault (non-finite,
    absurd, stale)? It also keeps the sample's history (the last raw sample, how many periods it
    has repeated, the reference when it last changed, the smallest step seen: the learned
-   quantum).
+   quantum), and :func:`shadow` carries the estimates of the last fresh sample on the model
+   while the sample repeats;
 2. the observer's step, on the sample, or on its own prediction when it rides
-   (:func:`ride`);
+   (:func:`ride`; a ride that a repeated sample starts first :func:`rewind` s the estimates to
+   the shadow);
 3. :func:`accept` for a healthy sample: the innovation against its threshold
    (:func:`threshold`, learned), and the re-acquisition after a ride (stage 1: the estimate at
    the measurement; stage 2, at the next sample: the velocity from the two fresh samples, every
    other state row restarted as a reset does, the disturbance estimate kept);
 4. :func:`clamps` of the velocity and disturbance estimates;
 5. after the law, :func:`condition`: a plant-condition flag held for ``fault_periods`` periods
-   enters a condition, as many clean periods leave it.
+   enters a condition, as many clean periods leave it; :func:`snapshot` starts the shadow at a
+   fresh healthy sample.
 
 The rows they read and write are the health rows of the controller's output matrix
 (:mod:`supertwist.control.saturation`) and the bounds of :class:`~.checks.HealthBounds`.
@@ -35,11 +38,17 @@ from ..saturation import (
     FLAGS,
     INNOV,
     IVAR,
+    LAST_D,
+    LAST_P,
+    LAST_V,
+    LAST_W,
     NQ,
     QEFF,
     QREF,
     RIDE,
     RSINCE,
+    SH_P,
+    SH_V,
     STAGE,
     TRACKED,
     Y_ACC,
@@ -80,8 +89,11 @@ __all__ = [
     "condition",
     "dropped",
     "quantum",
+    "rewind",
     "ride",
     "sample_fault",
+    "shadow",
+    "snapshot",
     "threshold",
 ]
 
@@ -135,16 +147,25 @@ def dropped(
 
 @jitable
 def sample_fault(
-    out: np.ndarray, HB: np.ndarray, j: int, y: float, qd: float, pred: float, ho: float,
-    drop: bool,
+    out: np.ndarray, HB: np.ndarray, j: int, y: float, qd: float, pred: float, f0: float,
+    ho: float, drop: bool,
 ) -> int:  # fmt: skip
     """The sensor-fault flags of joint j's raw sample y (0: healthy); keeps its history.
 
     Non-finite; absurd (further from the last accepted sample than ``reject`` plus ``v_max``
     times the periods ridden since); stale (a dropped packet, the same sample again during a
-    ride, or repeated for ``stale_periods`` while both the reference ``qd`` moved by more than
-    ``stale_counts`` quanta plus the innovation threshold since it last changed and the
-    prediction ``pred`` of this sample is further than two quanta plus the threshold from it).
+    ride, or repeated for ``stale_periods`` while the reference ``qd`` moved by more than
+    ``stale_counts`` quanta plus the innovation threshold since it last changed and the joint
+    should have left it by more than two quanta plus the threshold: at the end of the window,
+    by the velocity estimate of the last fresh sample (it was moving when its sample stopped);
+    after it, by the observer's prediction ``pred`` of this sample).
+
+    The velocity of the last fresh sample, not the prediction, decides at the window's end:
+    the observer follows a repeated sample (its disturbance estimate takes up the difference),
+    so the prediction saw a frozen encoder on the panda only after 0.4-2 s, while the arm ran
+    away under the torque the frozen sample drew; a joint held still (an obstacle, friction)
+    when its quantised sample stops changing had a velocity estimate near 0 and is not stale.
+    ``f0``: the nominal forward dynamics of this period, which carry the :func:`shadow`.
     """
     last = out[Y_LAST, j]
     out[Y_LAST, j] = y
@@ -162,17 +183,73 @@ def sample_fault(
         out[NQ, j] += 1.0
         if out[QREF, j] != out[QREF, j]:  # (NaN after a reset: the first reference)
             out[QREF, j] = qd
+        shadow(out, HB, j, f0, ho)
     ridden = out[RIDE, j]
     if abs(y - out[Y_ACC, j]) > HB[HB_REJECT, j] + HB[HB_V, j] * ho * ridden:
         return ABSURD_SAMPLE | SAMPLE_REPLACED
     if drop or (ridden > 0.0 and not fresh):
         return STALE_SAMPLE | SAMPLE_REPLACED
-    ns = HB[HB_NSTALE, j]
-    if ns > 0.0 and out[NQ, j] >= ns:
+    ns, nq = HB[HB_NSTALE, j], out[NQ, j]
+    if ns > 0.0 and nq >= ns:
         q, thr = quantum(out, HB, j), threshold(out, HB, j)
-        if abs(qd - out[QREF, j]) > HB[HB_MSTALE, j] * q + thr and abs(pred - y) > 2.0 * q + thr:
-            return STALE_SAMPLE | SAMPLE_REPLACED
+        if abs(qd - out[QREF, j]) > HB[HB_MSTALE, j] * q + thr:
+            away = out[LAST_P, j] + nq * ho * out[LAST_V, j] if nq <= ns else pred
+            if abs(away - y) > 2.0 * q + thr:
+                return STALE_SAMPLE | SAMPLE_REPLACED
     return 0
+
+
+@jitable
+def snapshot(
+    Z: np.ndarray, X: np.ndarray, out: np.ndarray, j: int, rows: tuple[int, int, int],
+    nclamp: int,
+) -> None:  # fmt: skip
+    """A fresh healthy sample of joint j: keep its estimates and law integrator.
+
+    The :func:`shadow` starts there.
+    """
+    prow, vrow, drow = rows
+    out[LAST_P, j], out[LAST_V, j], out[LAST_D, j] = Z[prow, j], Z[vrow, j], Z[drow, j]
+    out[LAST_W, j] = X[0, j] if nclamp > 0 else 0.0
+    out[SH_P, j], out[SH_V, j] = Z[prow, j], Z[vrow, j]
+
+
+@jitable
+def shadow(out: np.ndarray, HB: np.ndarray, j: int, f0: float, ho: float) -> None:
+    """Carry joint j's shadow one step on the model while its sample repeats.
+
+    ``f0``: the nominal forward dynamics of the torque applied (0 for an observer without the
+    model), plus the disturbance estimate of the last fresh sample: where the joint is if it
+    moved as the model says since. Only for the ``stale_periods`` a stale test waits.
+    """
+    if out[NQ, j] <= HB[HB_NSTALE, j]:
+        out[SH_V, j] += ho * (f0 + out[LAST_D, j])
+        out[SH_P, j] += ho * out[SH_V, j]
+
+
+@jitable
+def rewind(
+    Z: np.ndarray, X: np.ndarray, out: np.ndarray, HB: np.ndarray, j: int,
+    rows: tuple[int, int, int], nclamp: int,
+) -> None:  # fmt: skip
+    """A ride that a repeated sample starts: joint j's estimates from its shadow.
+
+    While the sample repeated, the observer followed it: its velocity estimate went to 0 and
+    its disturbance estimate took up the motion the torque drew, and the law's integrator
+    pushed against the error the frozen sample showed. The ride starts instead where the model
+    carries the last fresh sample's estimates, with that sample's disturbance estimate and
+    integrator (measured on the panda, 14 frozen encoders: the riding joint's estimate within
+    0.06 rad of the arm over the first 0.5 s of the ride (median; 0.25 with the last fresh
+    estimates carried at constant velocity, 2.6 rad from the observer's own state).
+    A ride that starts otherwise (a dropped packet, an absurd or non-finite sample, a repeat
+    longer than the stale window) keeps the estimates.
+    """
+    if out[RIDE, j] != 0.0 or out[STAGE, j] != 0.0 or not 1.0 < out[NQ, j] <= HB[HB_NSTALE, j]:
+        return
+    prow, vrow, drow = rows
+    Z[prow, j], Z[vrow, j], Z[drow, j] = out[SH_P, j], out[SH_V, j], out[LAST_D, j]
+    if nclamp > 0:
+        X[0, j] = out[LAST_W, j]
 
 
 @jitable
