@@ -11,9 +11,12 @@ sample (+0.5 rad on one joint for one period), 10 ms of NaN on one joint (with
 ``nonfinite = "ride"``), and one joint blocked for 1 s by a stiff obstacle (2e4 N m/rad,
 200 N m s/rad). Columns: the first period flagged (detection), the fault or plant condition
 logged, the reaction, the re-acquisition, the error before the fault (max over the 0.5 s
-before), the largest error during it, how long after its end the error is back under 10x the
-value before for good, the largest torque over its limit, and whether a reaction that switches
-feedback off (``"gravity"``, ``"hold"``) ever acted.
+before), the largest error during it (from the trajectory: a stopped arm departs from it),
+how far the riding joints' position estimates are from the arm (over the first 0.5 s of the
+ride, and over the whole fault: what the controller rides on), the largest error in the 1.5 s
+after, how long after its end the error is back under 10x the value before for good, the
+largest torque over its limit, and whether a reaction that switches feedback off
+(``"gravity"``, ``"hold"``) ever acted.
 
 ``alarms``: healthy plants the controller was not designed on, for the learned innovation
 threshold (the default) and the static one alone (``learn_time = 0``): draws of the panda
@@ -54,7 +57,7 @@ from supertwist.control.health.checks import (
     REACTION,
     SAMPLE_REPLACED,
 )
-from supertwist.control.saturation import FLAGS
+from supertwist.control.saturation import FLAGS, Q_HAT
 from supertwist.sim.plants import make_plant
 
 if sys.version_info >= (3, 11):
@@ -109,6 +112,7 @@ class Run:
     flags: np.ndarray
     ctrl: Any
     limits: np.ndarray
+    drift: np.ndarray  # |q - q_hat| per joint after the update [rad]
 
 
 def loop(
@@ -134,6 +138,7 @@ def loop(
     N = int(round(T / dt))
     n = sc.robot.dof
     err, tau_log, flags = np.zeros((N, n)), np.zeros((N, n)), np.zeros((N, n), dtype=np.int64)
+    drift = np.zeros((N, n))
     ctrl.reset(0.0, measure(0.0, plant.q.copy()))
     tau = np.zeros(n)
     for k in range(N):
@@ -144,13 +149,14 @@ def loop(
         except st.ConfigError:
             pass  # (the sample is skipped: the torque is held)
         err[k] = np.abs(plant.q - qd)
+        drift[k] = np.abs(plant.q - ctrl.out[Q_HAT])
         tau_log[k], flags[k] = tau, ctrl.out[FLAGS]
         for i in range(sub):
             plant.hold(tau)
             if not plant.step(t + i * dt / sub, dt / sub):
                 raise st.SimulationError(f"the plant ran away at t = {t:.3f} s", time=t)
     return Run(dt * np.arange(N), err.max(axis=1), err, tau_log, flags, ctrl,
-               np.asarray(sc.robot.effort_limits, dtype=float))  # fmt: skip
+               np.asarray(sc.robot.effort_limits, dtype=float), drift)  # fmt: skip
 
 
 def inject(case: str, t0: float, j: int) -> tuple[Any, Any, dict[str, Any]]:
@@ -211,6 +217,12 @@ def fault_row(
     if case == "joint blocked":  # (the blocked joint's feedback: never on the prediction)
         off = off or bool((r.flags[:, j] & SAMPLE_REPLACED).any())
     during = r.err[(t >= t0) & (t < t0 + max(dur, dt))].max()
+    rode = (r.flags & SAMPLE_REPLACED).any(axis=0) if case != "joint blocked" else []
+    drift = ride_drift = None
+    if np.any(rode) and hit.size:  # (the riding joints' estimates against the arm)
+        d = r.drift[:, rode].max(axis=1)
+        drift = float(d[(t >= t0) & (t < t0 + max(dur, dt))].max())
+        ride_drift = float(d[(t >= t[hit[0]]) & (t < t[hit[0]] + 0.5)].max())
     return {
         "scenario": name, "case": case, "joint": sc.robot.joint_names[j],
         "detected_ms": (t[hit[0]] - t0) * 1e3 if hit.size else None,
@@ -218,7 +230,7 @@ def fault_row(
         "logged_ms": None if logged is None else (logged - t0) * 1e3,
         "reaction_s": (min(react) - t0) if react else None,
         "reacquired_ms": (max(reacq) - t0 - dur) * 1e3 if reacq else None,
-        "pre": pre, "during": during, "back_s": back,
+        "pre": pre, "during": during, "back_s": back, "drift": drift, "ride_drift": ride_drift,
         "peak": float((np.abs(r.tau) / r.limits).max()),
         "finite": bool(np.isfinite(r.tau).all()), "feedback_off": off,
         "end_err": float(r.err[-int(0.2 / dt):].max()),
@@ -241,9 +253,10 @@ def faults(scenarios: list[str], sets: tuple[str, ...] = (), cfg: dict[str, Any]
            ) -> None:  # fmt: skip
     """Print the detection-delay and recovery table."""
     print("| scenario | fault | detected [ms] | innovation flagged [ms] | logged [ms] | reaction "
-          "[s] | re-acquired [ms] | error before [rad] | max during [rad] | max in the 1.5 s "
-          "after [rad] | back < 10x before [s] | max \\|tau\\|/limit | feedback off |")  # fmt: skip
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+          "[s] | re-acquired [ms] | error before [rad] | max during [rad] | riding estimate off "
+          "the arm, first 0.5 s / whole fault [rad] | max in the 1.5 s after [rad] | back < 10x "
+          "before [s] | max \\|tau\\|/limit | feedback off |")  # fmt: skip
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for name in scenarios:
         joints = {"one encoder frozen": [0, 1] if name == "panda" else [0]}
         for case in CASES:
@@ -255,6 +268,7 @@ def faults(scenarios: list[str], sets: tuple[str, ...] = (), cfg: dict[str, Any]
                       f"{_fmt(r['innovation_ms'], '.1f')} | {_fmt(r['logged_ms'], '.1f')} | "
                       f"{_fmt(r['reaction_s'], '.2f')} | "
                       f"{_fmt(r['reacquired_ms'], '.1f')} | {r['pre']:.2g} | {r['during']:.3g} "
+                      f"| {_fmt(r['ride_drift'], '.2g')} / {_fmt(r['drift'], '.2g')} "
                       f"| {r['after']:.3g} | {r['back_s']:.2f} | {r['peak']:.2f} | "
                       f"{'yes' if r['feedback_off'] else 'no'} |", flush=True)  # fmt: skip
 
