@@ -255,3 +255,20 @@ def test_an_adaptive_variant_reading_an_undeclared_state_row_fails_at_its_defini
             def law(X, j, e, ev, s, ds, drift, ad, h, hold, P):
                 X[2, j] = 1.0  # not declared in law_state
                 return ad, s
+
+
+def test_fixed_gains_by_name_keep_the_derived_bound():
+    """``--set observer.type="hosm"`` on the panda (whose observer is ``hosm-adaptive``) keeps
+    the parameters both types declare alike (``L = "auto"``, the gains, the discretization) and
+    drops the adaptation's own keys; the fixed observer then tracks (before, the table was
+    replaced and L fell back to the class default of 10: 0.29 rad). A type that declares them
+    otherwise (a surface) takes nothing over."""
+    base = st.load_scenario("panda", ["duration=1.5"])
+    sc = st.load_scenario("panda", ["duration=1.5", 'observer.type="hosm"'])
+    obs = sc.config["observer"]
+    assert obs["type"] == "hosm" and obs["L"] == pytest.approx(base.config["observer"]["L"])
+    assert set(obs) == {"type", "L", "gains", "lambdas", "discretization"}
+    r = st.simulate(sc)
+    assert np.abs(r.error)[r.t > 1.0].max() < 1e-4  # (measured 1.5e-5)
+    lin = st.load_scenario("panda", ["duration=0.1", 'surface.type="linear"']).config["surface"]
+    assert set(lin) == {"type", "lam"}

@@ -268,18 +268,19 @@ def test_a_nan_sample_rides_on_the_prediction_when_allowed_and_is_rejected_other
 
 
 def test_model_mismatch_is_not_a_fault_and_the_adaptive_observer_carries_a_payload():
-    """2 kg on the panda's flange (the gains assume 0.5 kg): with the fixed observer (``hosm``)
-    the arm no longer tracks (0.42 rad) and the innovation flags it, but no sample is replaced
-    and nothing is a fault (feedback stays on); the scenario's adaptive observer raises its
-    bound and tracks. A 30 kg
-    payload is beyond the shoulder's 87 N m: simulate warns before it runs, whether the gains
-    are derived for it or still designed for 0.5 kg."""
-    fixed = _loop("panda", 1.5, over=["plant.payload=2.0", 'observer.type="hosm"'])
+    """2 kg on the panda's flange (the gains assume 0.5 kg), both observers started from a bound
+    L = 10, far below the derived one (438 for this plant): the fixed observer (``hosm``) no
+    longer tracks (0.39 rad) and the innovation flags it, but no sample is replaced and nothing
+    is a fault (feedback stays on); the adaptive observer raises its bound and tracks (1.1e-5).
+    A 30 kg payload is beyond the shoulder's 87 N m: simulate warns before it runs, whether the
+    gains are derived for it or still designed for 0.5 kg."""
+    low = ["plant.payload=2.0", "observer.L=10.0"]
+    fixed = _loop("panda", 1.5, over=[*low, 'observer.type="hosm"'])
     late = fixed["t"] > 1.0
     assert not (fixed["flags"] & SAMPLE_REPLACED).any() and fixed["ctrl"].fault_log == []
     assert (fixed["flags"][late] & HIGH_INNOVATION).any() and fixed["e"][late].max() > 0.1
     assert (fixed["reaction"] == "none").all()
-    adaptive = _loop("panda", 1.5, over=["plant.payload=2.0"])
+    adaptive = _loop("panda", 1.5, over=low)
     assert (adaptive["status"][late] == "ok").all() and adaptive["e"][late].max() < 1e-4
     for box in ([], ["uncertainty.payload=0.5"]):
         sc = st.load_scenario("panda", ["plant.payload=30.0", *box, "duration=0.01"])

@@ -71,9 +71,12 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     """``over`` on top of ``base``, table by table.
 
     A table whose ``type`` the override changes (e.g. ``surface.type = "linear"``) is replaced,
-    not merged: the keys of the old type mean nothing to the new one. ``controller_type`` is
-    the ``[controller]`` table's type: changing it drops the table's own keys (its
-    ``[controller.<name>]`` sub-tables, the gains of other controllers, stay).
+    not merged: the keys of the old type mean nothing to the new one, except the parameters
+    the two types declare alike (one declaration, inherited: ``hosm`` and ``hosm-adaptive``
+    share ``L``, ``gains``, ``lambdas``, ``discretization``), which are kept
+    (:func:`_shared_keys`). ``controller_type`` is the ``[controller]`` table's type: changing
+    it drops the table's own keys (its ``[controller.<name>]`` sub-tables, the gains of other
+    controllers, stay).
     """
     out = copy.deepcopy(base)
     new_type = over.get("controller_type", base.get("controller_type", "ntstc"))
@@ -86,12 +89,46 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
             and isinstance(old, dict)
             and v.get("type", old.get("type")) != old.get("type")
         ):
-            out[k] = copy.deepcopy(v)
+            kept = _shared_keys(k, old, v["type"])
+            out[k] = {**copy.deepcopy(kept), **copy.deepcopy(v)}
         elif isinstance(v, dict) and isinstance(old, dict):
             out[k] = _merge(old, v)
         else:
             out[k] = copy.deepcopy(v)
     return out
+
+
+#: the component tables whose ``type`` names a registered class (the registry's module)
+_COMPONENTS = {
+    "observer": ("..observers", "OBSERVERS", "hosm"),
+    "surface": ("..control.surfaces", "SURFACES", "nonsingular-terminal"),
+    "trajectory": ("..sim.trajectories", "TRAJECTORIES", None),
+}
+
+
+def _shared_keys(table: str, old: dict[str, Any], new_type: Any) -> dict[str, Any]:
+    """The keys of ``old`` (a component table) that the type ``new_type`` declares alike.
+
+    Alike: the same parameter declaration in both types' specs (an inherited one), so that
+    switching ``hosm-adaptive`` to ``hosm`` keeps the bound ``L = "auto"`` instead of falling
+    back to the class default (measured: the panda with ``L = 10`` no longer tracks, 0.29 rad).
+    Nothing for a table that is not a component or a type that is not registered (the schema
+    names the error later).
+    """
+    if table not in _COMPONENTS:
+        return {}
+    import importlib
+
+    module, name, default = _COMPONENTS[table]
+    registry = getattr(importlib.import_module(module, __package__), name)
+    try:
+        a = registry.get(old.get("type", default)).spec
+        b = registry.get(new_type).spec
+    except Exception:  # (an unknown type: the schema's message)
+        return {}
+    pa = {p.name: p for p in a.params}
+    pb = {p.name: p for p in b.params}
+    return {k: v for k, v in old.items() if k in pa and pb.get(k) is pa[k]}
 
 
 def _read(name_or_path: str | Path) -> tuple[dict[str, Any], str]:
