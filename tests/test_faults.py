@@ -38,6 +38,7 @@ from supertwist.control.saturation import (
     SH_P,
     SH_V,
     STAGE,
+    VREF,
     Y_ACC,
     Y_LAST,
 )
@@ -351,35 +352,43 @@ def test_a_repeated_sample_is_stale_only_while_the_reference_moves():
     out = np.zeros((NROWS, 2))
     out[Y_LAST], out[Y_ACC], out[QREF] = 0.1, 0.1, np.nan
     for k in range(1000):  # the reference creeps 2 quanta over 1000 periods
-        assert sample_fault(out, HB, 0, 0.1, 2e-4 * k / 1000, 0.1 + 1e-3, 0.0, 1e-3, False) == 0
+        assert sample_fault(out, HB, 0, 0.1, (2e-4 * k / 1000, 0.0), 0.1 + 1e-3, 0.0, 1e-3,
+                            False) == 0  # fmt: skip
     assert out[NQ, 0] == 1000
-    flags = sample_fault(out, HB, 0, 0.1, 1e-3, 0.1 + 1e-3, 0.0, 1e-3, False)  # it moved 10 quanta
+    flags = sample_fault(out, HB, 0, 0.1, (1e-3, 0.0), 0.1 + 1e-3, 0.0, 1e-3, False)  # 10 quanta
     assert flags & STALE_SAMPLE and flags & SAMPLE_REPLACED
 
 
-@pytest.mark.parametrize("v, stale", [(0.5, True), (0.0, False)], ids=["moving", "held"])
-def test_a_sample_that_stops_is_stale_at_the_window_when_the_joint_was_moving(v, stale):
+@pytest.mark.parametrize(
+    "v, vr, stale",
+    [(0.5, 0.6, True), (0.0, 0.6, False), (-0.055, -0.2, False)],
+    ids=["moving", "held", "not-as-commanded"],
+)
+def test_a_sample_that_stops_is_stale_at_the_window_when_the_joint_was_moving(v, vr, stale):
     """At the end of the stale window the velocity estimate of the last fresh sample decides
-    (the observer's prediction follows a frozen sample): a joint moving at 0.5 rad/s whose
-    sample stops while its reference moves on is stale after exactly stale_periods; a joint
-    held still (an obstacle) whose sample stops is not. The shadow carries the last fresh
-    estimates on the model meanwhile, and the ride starts from it (``rewind``)."""
+    (the observer's prediction follows a frozen sample): a joint moving at 0.5 rad/s as its
+    reference (0.6 rad/s) whose sample stops while its reference moves on is stale after
+    exactly stale_periods; a joint held still (an obstacle) whose sample stops is not, nor one
+    whose velocity did not follow its reference (a joint stuck by friction that was not
+    tracking). The shadow carries the last fresh estimates on the model meanwhile, and the
+    ride starts from it (``rewind``); the test keeps using that velocity after the window."""
     HB = _bounds(stale_periods=50.0, stale_counts=3.0)
     out, Z, X = np.zeros((NROWS, 2)), np.zeros((3, 2)), np.zeros((1, 2))
     Z[:, 0], X[0, 0] = (0.1, v, 0.2), 7.0  # the estimates at the last fresh sample
     snapshot(Z, X, out, 0, (0, 1, 2), 1)
-    out[Y_LAST], out[Y_ACC], out[QREF] = 0.1, 0.1, 0.0
+    out[Y_LAST], out[Y_ACC], out[QREF], out[VREF] = 0.1, 0.1, 0.0, vr
     Z[:, 0], X[0, 0] = (0.1, 0.0, 5.0), -3.0  # the observer followed the repeated sample
     f0, ho = 1.0, 1e-3
     for k in range(1, 51):
-        flags = sample_fault(out, HB, 0, 0.1, 1e-3 * k, 0.1, f0, ho, False)  # (pred = y)
+        flags = sample_fault(out, HB, 0, 0.1, (1e-3 * k, vr), 0.1, f0, ho, False)  # (pred = y)
         assert bool(flags & STALE_SAMPLE) == (stale and k == 50), k
     assert out[NQ, 0] == 50
     T = 50 * ho  # the shadow: v + (f0 + d) t, its position integrated by the same steps
     assert out[SH_V, 0] == pytest.approx(v + (f0 + 0.2) * T)
     assert out[SH_P, 0] == pytest.approx(0.1 + v * T + (f0 + 0.2) * ho * ho * 50 * 51 / 2)
-    rewind(Z, X, out, HB, 0, (0, 1, 2), 1)
-    assert (Z[0, 0], Z[1, 0], Z[2, 0], X[0, 0]) == (out[SH_P, 0], out[SH_V, 0], 0.2, 7.0)
+    rewind(Z, X, out, 0, (0, 1, 2), 1)  # (only from a shadow of a joint moving as commanded)
+    want = (out[SH_P, 0], out[SH_V, 0], 0.2, 7.0) if stale else (0.1, 0.0, 5.0, -3.0)
+    assert (Z[0, 0], Z[1, 0], Z[2, 0], X[0, 0]) == want
 
 
 def test_reacquisition_restarts_the_estimates_at_the_measurement_over_two_samples():

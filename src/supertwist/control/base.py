@@ -28,6 +28,7 @@ from .saturation import (
     D_HAT,
     HI,
     HOLD,
+    LAST_P,
     LO,
     NROWS,
     NSIGNALS,
@@ -35,6 +36,7 @@ from .saturation import (
     QREF,
     RSINCE,
     SATURATE_SIG,
+    SH_P,
     TAU,
     V_HAT,
     Y_ACC,
@@ -211,6 +213,7 @@ class Controller(ABC):
         out[HI + 1 :] = 0.0
         out[Y_LAST] = out[Y_USED] = out[Y_ACC] = y0
         out[QREF] = np.nan  # (the first reference: set by the first checked period)
+        out[LAST_P] = out[SH_P] = y0  # (the last fresh sample's estimates: at rest at y0)
         out[RSINCE] = np.inf
         self.Z_oracle[:] = 0.0
         self.Z_oracle[0] = y0

@@ -115,7 +115,7 @@ def _checked(
     y, qd, vd, pred = sample
     prow, vrow, drow = rows
     if fault:
-        rewind(Z, X, out, HB, j, rows, nclamp)
+        rewind(Z, X, out, j, rows, nclamp)
         y, flags = ride(Z, j, y, fault, out, prow), fault
     else:
         flags = accept(Z, j, y, qd, abs(y - pred), out, HB, rows, ho, h)
@@ -194,7 +194,7 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
             yj, qdj, vdj, flags = y[j], qd[j], vd[j], 0
             if do_obs:
                 pred = Z[prow, j] + ho * Z[vrow, j]  # (the sample the prediction expects)
-                fault = sample_fault(out, HB, j, yj, qdj, pred, f0[j], ho, drop)
+                fault = sample_fault(out, HB, j, yj, (qdj, vdj), pred, f0[j], ho, drop)
                 obs_step(Z, j, y_prev[j], pred if fault else yj, f0[j], PO, ho)
                 yj, qdj, vdj, flags = _checked(
                     Z, X, out, HB, j, (yj, qdj, vdj, pred), fault, (prow, vrow, drow), ho, h,

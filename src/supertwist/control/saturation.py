@@ -46,6 +46,7 @@ __all__ = [
     "TAU",
     "TRACKED",
     "U",
+    "VREF",
     "V_HAT",
     "Y_ACC",
     "Y_LAST",
@@ -64,14 +65,15 @@ __all__ = [
 #: joint has tracked within the windup guard since the reset, the time since its last
 #: restart beyond the guard [s]; the estimates (position, velocity, disturbance) and the law's
 #: integrator at the last fresh sample, and the shadow: that position and velocity carried on
-#: the model while the sample repeats (supertwist.control.health.kernel.rewind)
+#: the model while the sample repeats (supertwist.control.health.kernel.rewind), and the
+#: reference velocity when the sample last changed
 Q_HAT, V_HAT, D_HAT, S, TAU, U, HOLD, LO, HI, Y_USED, INNOV, FLAGS, RIDE, Y_LAST = range(14)
 Y_ACC, NQ, QREF, QEFF, IVAR, STAGE, CAUSE, CCOUNT, CSTATE, CBITS, TRACKED = range(14, 25)
 RSINCE = 25
-LAST_P, LAST_V, LAST_D, LAST_W, SH_P, SH_V = range(26, 32)
+LAST_P, LAST_V, LAST_D, LAST_W, SH_P, SH_V, VREF = range(26, 33)
 #: the ride's length (the name of earlier releases: consecutive faulty periods)
 FCOUNT = RIDE
-NROWS = 32
+NROWS = 33
 #: the first rows, the signals a simulation records: q_hat, v_hat, d_hat, s, tau
 NSIGNALS = 5
 

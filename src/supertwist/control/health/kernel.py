@@ -51,6 +51,7 @@ from ..saturation import (
     SH_V,
     STAGE,
     TRACKED,
+    VREF,
     Y_ACC,
     Y_LAST,
 )
@@ -147,26 +148,31 @@ def dropped(
 
 @jitable
 def sample_fault(
-    out: np.ndarray, HB: np.ndarray, j: int, y: float, qd: float, pred: float, f0: float,
-    ho: float, drop: bool,
+    out: np.ndarray, HB: np.ndarray, j: int, y: float, ref: tuple[float, float], pred: float,
+    f0: float, ho: float, drop: bool,
 ) -> int:  # fmt: skip
     """The sensor-fault flags of joint j's raw sample y (0: healthy); keeps its history.
 
     Non-finite; absurd (further from the last accepted sample than ``reject`` plus ``v_max``
     times the periods ridden since); stale (a dropped packet, the same sample again during a
-    ride, or repeated for ``stale_periods`` while the reference ``qd`` moved by more than
-    ``stale_counts`` quanta plus the innovation threshold since it last changed and the joint
-    should have left it by more than two quanta plus the threshold: at the end of the window,
-    by the velocity estimate of the last fresh sample (it was moving when its sample stopped);
-    after it, by the observer's prediction ``pred`` of this sample).
+    ride, or repeated for ``stale_periods`` while the reference ``ref = (qd, vd)`` moved by more
+    than ``stale_counts`` quanta plus the innovation threshold since it last changed and the
+    joint should have left it by more than two quanta plus the threshold: at the end of the
+    window and after it, by the velocity estimate of the last fresh sample, if that followed
+    the reference velocity then (within half of it: the joint moved as commanded when its
+    sample stopped); else by the observer's prediction ``pred`` of this sample).
 
     The velocity of the last fresh sample, not the prediction, decides at the window's end:
     the observer follows a repeated sample (its disturbance estimate takes up the difference),
     so the prediction saw a frozen encoder on the panda only after 0.4-2 s, while the arm ran
     away under the torque the frozen sample drew; a joint held still (an obstacle, friction)
-    when its quantised sample stops changing had a velocity estimate near 0 and is not stale.
+    when its quantised sample stops changing had a velocity estimate near 0 and is not stale;
+    so is a joint that stuck (stick-slip friction) while it did not follow its reference (the
+    ``cta`` baseline on the panda sweep, 0.44 rad off, its velocity estimate -0.055 rad/s against
+    a true 0.003 and a reference -0.2: 13 of 1000 draws ended stopped without the gate).
     ``f0``: the nominal forward dynamics of this period, which carry the :func:`shadow`.
     """
+    qd, vd = ref
     last = out[Y_LAST, j]
     out[Y_LAST, j] = y
     if not math.isfinite(y):
@@ -178,12 +184,12 @@ def sample_fault(
             if out[QEFF, j] == 0.0 or step < out[QEFF, j]:
                 out[QEFF, j] = step
         out[NQ, j] = 0.0
-        out[QREF, j] = qd
+        out[QREF, j], out[VREF, j] = qd, vd
     else:
         out[NQ, j] += 1.0
         if out[QREF, j] != out[QREF, j]:  # (NaN after a reset: the first reference)
-            out[QREF, j] = qd
-        shadow(out, HB, j, f0, ho)
+            out[QREF, j], out[VREF, j] = qd, vd
+        shadow(out, j, f0, ho)
     ridden = out[RIDE, j]
     if abs(y - out[Y_ACC, j]) > HB[HB_REJECT, j] + HB[HB_V, j] * ho * ridden:
         return ABSURD_SAMPLE | SAMPLE_REPLACED
@@ -193,10 +199,20 @@ def sample_fault(
     if ns > 0.0 and nq >= ns:
         q, thr = quantum(out, HB, j), threshold(out, HB, j)
         if abs(qd - out[QREF, j]) > HB[HB_MSTALE, j] * q + thr:
-            away = out[LAST_P, j] + nq * ho * out[LAST_V, j] if nq <= ns else pred
+            away = out[LAST_P, j] + nq * ho * out[LAST_V, j] if _as_commanded(out, j) else pred
             if abs(away - y) > 2.0 * q + thr:
                 return STALE_SAMPLE | SAMPLE_REPLACED
     return 0
+
+
+@jitable
+def _as_commanded(out: np.ndarray, j: int) -> bool:
+    """Whether joint j moved as commanded when its sample last changed.
+
+    Its velocity estimate then followed its reference velocity (within half of it).
+    """
+    vr = out[VREF, j]
+    return abs(out[LAST_V, j] - vr) <= 0.5 * abs(vr)
 
 
 @jitable
@@ -215,22 +231,21 @@ def snapshot(
 
 
 @jitable
-def shadow(out: np.ndarray, HB: np.ndarray, j: int, f0: float, ho: float) -> None:
+def shadow(out: np.ndarray, j: int, f0: float, ho: float) -> None:
     """Carry joint j's shadow one step on the model while its sample repeats.
 
     ``f0``: the nominal forward dynamics of the torque applied (0 for an observer without the
     model), plus the disturbance estimate of the last fresh sample: where the joint is if it
-    moved as the model says since. Only for the ``stale_periods`` a stale test waits.
+    moved as the model says since.
     """
-    if out[NQ, j] <= HB[HB_NSTALE, j]:
-        out[SH_V, j] += ho * (f0 + out[LAST_D, j])
-        out[SH_P, j] += ho * out[SH_V, j]
+    out[SH_V, j] += ho * (f0 + out[LAST_D, j])
+    out[SH_P, j] += ho * out[SH_V, j]
 
 
 @jitable
 def rewind(
-    Z: np.ndarray, X: np.ndarray, out: np.ndarray, HB: np.ndarray, j: int,
-    rows: tuple[int, int, int], nclamp: int,
+    Z: np.ndarray, X: np.ndarray, out: np.ndarray, j: int, rows: tuple[int, int, int],
+    nclamp: int,
 ) -> None:  # fmt: skip
     """A ride that a repeated sample starts: joint j's estimates from its shadow.
 
@@ -242,9 +257,11 @@ def rewind(
     0.06 rad of the arm over the first 0.5 s of the ride (median; 0.25 with the last fresh
     estimates carried at constant velocity, 2.6 rad from the observer's own state).
     A ride that starts otherwise (a dropped packet, an absurd or non-finite sample, a repeat
-    longer than the stale window) keeps the estimates.
+    seen by the prediction) keeps the estimates.
     """
-    if out[RIDE, j] != 0.0 or out[STAGE, j] != 0.0 or not 1.0 < out[NQ, j] <= HB[HB_NSTALE, j]:
+    if out[RIDE, j] != 0.0 or out[STAGE, j] != 0.0 or out[NQ, j] <= 1.0:
+        return
+    if not _as_commanded(out, j):
         return
     prow, vrow, drow = rows
     Z[prow, j], Z[vrow, j], Z[drow, j] = out[SH_P, j], out[SH_V, j], out[LAST_D, j]
