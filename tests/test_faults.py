@@ -147,7 +147,7 @@ def test_a_frozen_encoder_for_2_s_rides_stops_reacquires_and_tracks_again(name, 
     the error is back under 10x its value before the fault within 1.5 s. One frozen encoder is
     seen after stale_time, and its ride starts from the estimates the model carries from the
     last fresh sample: over the first 0.5 s of the ride the estimate stays within 0.15 rad of
-    the arm (measured: paper 4.5e-3 and 8.0e-3, panda 0.03 and 0.08; from the observer's own
+    the arm (measured: paper 4.7e-3 and 7.8e-3, panda 0.018 and 0.099; from the observer's own
     state, seen after 50 ms and 0.7 s: 0.14 and 4.6-5.3 rad)."""
     t1 = T0 + 2.0
     L = _loop(name, t1 + 1.6, y_fn=_frozen(T0, t1, joints))

@@ -164,9 +164,10 @@ def sample_fault(
 
     The velocity of the last fresh sample, not the prediction, decides at the window's end:
     the observer follows a repeated sample (its disturbance estimate takes up the difference),
-    so the prediction saw a frozen encoder on the panda only after 0.4-2 s, while the arm ran
-    away under the torque the frozen sample drew; a joint held still (an obstacle, friction)
-    when its quantised sample stops changing had a velocity estimate near 0 and is not stale;
+    so the prediction saw a frozen encoder on the panda only after 0.37-1.6 s (not within 2 s
+    in 5 of 14 runs), while the arm ran away under the torque the frozen sample drew; a joint
+    held still (an obstacle, friction) when its quantised sample stops changing had a velocity
+    estimate near 0 and is not stale;
     so is a joint that stuck (stick-slip friction) while it did not follow its reference (the
     ``cta`` baseline on the panda sweep, 0.44 rad off, its velocity estimate -0.055 rad/s against
     a true 0.003 and a reference -0.2: 13 of 1000 draws ended stopped without the gate).
@@ -254,7 +255,7 @@ def rewind(
     pushed against the error the frozen sample showed. The ride starts instead where the model
     carries the last fresh sample's estimates, with that sample's disturbance estimate and
     integrator (measured on the panda, 14 frozen encoders: the riding joint's estimate within
-    0.06 rad of the arm over the first 0.5 s of the ride (median; 0.25 with the last fresh
+    0.06 rad of the arm over the first 0.5 s of the ride (median; 0.26 with the last fresh
     estimates carried at constant velocity, 2.6 rad from the observer's own state).
     A ride that starts otherwise (a dropped packet, an absurd or non-finite sample, a repeat
     seen by the prediction) keeps the estimates.
