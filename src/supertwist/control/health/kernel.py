@@ -8,8 +8,8 @@ Per joint j, in the order :func:`~supertwist.control.period.period_kernel` calls
    quantum), and :func:`shadow` carries the estimates of the last fresh sample on the model
    while the sample repeats;
 2. the observer's step, on the sample, or on its own prediction when it rides
-   (:func:`ride`; a ride that a repeated sample starts first :func:`rewind` s the estimates to
-   the shadow);
+   (:func:`ride`; a ride that a repeated sample starts takes its estimates from the shadow
+   first: :func:`rewind`);
 3. :func:`accept` for a healthy sample: the innovation against its threshold
    (:func:`threshold`, learned), and the re-acquisition after a ride (stage 1: the estimate at
    the measurement; stage 2, at the next sample: the velocity from the two fresh samples, every
