@@ -211,9 +211,8 @@ class Controller(ABC):
         out = self.out
         out[:LO] = 0.0  # everything but the limits
         out[HI + 1 :] = 0.0
-        out[Y_LAST] = out[Y_USED] = out[Y_ACC] = y0
+        out[Y_LAST] = out[Y_USED] = out[Y_ACC] = out[LAST_P] = out[SH_P] = y0  # (at rest at y0)
         out[QREF] = np.nan  # (the first reference: set by the first checked period)
-        out[LAST_P] = out[SH_P] = y0  # (the last fresh sample's estimates: at rest at y0)
         out[RSINCE] = np.inf
         self.Z_oracle[:] = 0.0
         self.Z_oracle[0] = y0
