@@ -96,3 +96,8 @@ def test_levant_observer_from_scenario():
     assert isinstance(sc.controller.observer, st.LevantDifferentiator)
     with pytest.raises(st.ConfigError, match="unknown observer type"):
         st.load_scenario("paper", ["observer.type='kalman'"])
+    # "auto" derives the model error's bound, which Levant's differentiator does not see (with
+    # it: 1.2 rad on both arms); refused by name, also when a type switch carries it over
+    for name, sets in (("paper", ["observer.L='auto'"]), ("panda", [])):
+        with pytest.raises(st.ConfigError, match=r"levant has no model .* give \[observer\] L"):
+            st.load_scenario(name, ["duration=0.01", "observer.type='levant'", *sets])

@@ -2,10 +2,11 @@
 
 from __future__ import annotations
 
-from typing import ClassVar
+from typing import Any, ClassVar
 
 import numpy as np
 
+from ..errors import ConfigError
 from .base import OBSERVERS
 from .differentiator import SecondOrderDifferentiator
 
@@ -37,3 +38,18 @@ class LevantDifferentiator(SecondOrderDifferentiator):
         """d_hat = z2 - f0(y, z1, tau): measured acceleration minus the nominal model's."""
         Z = self.Z
         Z[3] = Z[2] - self.dynamics.aba(self.y_prev, Z[1], tau)
+
+    @classmethod
+    def auto(cls, name: str, table: dict[str, Any], ctx: Any) -> Any:
+        """``L = "auto"`` is refused: the derived bound is the model error's.
+
+        The rule derives the bound of the disturbance a model-injected observer estimates; the
+        differentiator has no model and needs a bound on ``|q'''|`` itself (measured: the
+        derived bound gives 1.2 rad on the paper arm and the panda, where the HOSM observer
+        with it tracks to 2.7e-8 and 1.5e-5 rad).
+        """
+        raise ConfigError(
+            f'[observer] {name} = "auto" derives the bound of the model error, which a '
+            "model-injected observer (hosm, hosm-adaptive, filtering) estimates; levant has no "
+            "model and needs a bound on |q'''| [rad/s^3]: give [observer] L as a number"
+        )
