@@ -38,7 +38,6 @@ from .health.kernel import (
     clamps,
     condition,
     dropped,
-    rewind,
     ride,
     sample_fault,
     snapshot,
@@ -113,10 +112,9 @@ def _checked(
     integrators restart too). The estimates are clamped.
     """
     y, qd, vd, pred = sample
-    prow, vrow, drow = rows
+    _, vrow, drow = rows
     if fault:
-        rewind(Z, X, out, j, rows, nclamp)
-        y, flags = ride(Z, j, y, fault, out, prow), fault
+        y, flags = ride(Z, X, j, y, fault, out, rows, nclamp), fault
     else:
         flags = accept(Z, j, y, qd, abs(y - pred), out, HB, rows, ho, h)
         if flags & (REACQUIRING | REACQUIRED):  # (the reference at the measurement)
@@ -183,6 +181,7 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
         nothing changed) or OK with the bits FAULT and EVENT.
         """
         prow, vrow, drow, nclamp, nfault = L[L_P], L[L_V], L[L_D], L[L_NCLAMP], L[L_NFAULT]
+        rows = (prow, vrow, drow)
         HB, PO = K[: L[L_PO]], K[L[L_PO] : L[L_PS]]
         if not _inputs_ok(y, qd, vd, ad, HB, do_obs):
             return REJECTED
@@ -197,8 +196,7 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
                 fault = sample_fault(out, HB, j, yj, (qdj, vdj), pred, f0[j], ho, drop)
                 obs_step(Z, j, y_prev[j], pred if fault else yj, f0[j], PO, ho)
                 yj, qdj, vdj, flags = _checked(
-                    Z, X, out, HB, j, (yj, qdj, vdj, pred), fault, (prow, vrow, drow), ho, h,
-                    nclamp,
+                    Z, X, out, HB, j, (yj, qdj, vdj, pred), fault, rows, ho, h, nclamp,
                 )  # fmt: skip
                 y_prev[j] = yj
                 code |= _ride_code(out, HB, j, flags, nfault)
@@ -224,7 +222,7 @@ def _build_period(obs_step: Any, surface: Any, advance: Any, law: Any) -> Any:
             out[V_HAT, j] = Z[vrow, j]
             out[D_HAT, j] = Z[drow, j]
             if do_obs and out[NQ, j] == 0.0 and not flags & SAMPLE_REPLACED:
-                snapshot(Z, X, out, j, (prow, vrow, drow), nclamp)
+                snapshot(Z, X, out, j, rows, nclamp)
         return code
 
     return period

@@ -9,7 +9,7 @@ Per joint j, in the order :func:`~supertwist.control.period.period_kernel` calls
    while the sample repeats;
 2. the observer's step, on the sample, or on its own prediction when it rides
    (:func:`ride`; a ride that a repeated sample starts takes its estimates from the shadow
-   first: :func:`rewind`);
+   first, :func:`rewind`);
 3. :func:`accept` for a healthy sample: the innovation against its threshold
    (:func:`threshold`, learned), and the re-acquisition after a ride (stage 1: the estimate at
    the measurement; stage 2, at the next sample: the velocity from the two fresh samples, every
@@ -248,21 +248,19 @@ def rewind(
     Z: np.ndarray, X: np.ndarray, out: np.ndarray, j: int, rows: tuple[int, int, int],
     nclamp: int,
 ) -> None:  # fmt: skip
-    """A ride that a repeated sample starts: joint j's estimates from its shadow.
+    """A ride's first period: joint j's estimates from its shadow (called by :func:`ride`).
 
     While the sample repeated, the observer followed it: its velocity estimate went to 0 and
     its disturbance estimate took up the motion the torque drew, and the law's integrator
     pushed against the error the frozen sample showed. The ride starts instead where the model
     carries the last fresh sample's estimates, with that sample's disturbance estimate and
     integrator (measured on the panda, 14 frozen encoders: the riding joint's estimate within
-    0.06 rad of the arm over the first 0.5 s of the ride (median; 0.26 with the last fresh
+    0.06 rad of the arm over the first 0.5 s of the ride, median; 0.26 with the last fresh
     estimates carried at constant velocity, 2.6 rad from the observer's own state).
     A ride that starts otherwise (a dropped packet, an absurd or non-finite sample, a repeat
     seen by the prediction) keeps the estimates.
     """
-    if out[RIDE, j] != 0.0 or out[STAGE, j] != 0.0 or out[NQ, j] <= 1.0:
-        return
-    if not _as_commanded(out, j):
+    if out[NQ, j] <= 1.0 or not _as_commanded(out, j):
         return
     prow, vrow, drow = rows
     Z[prow, j], Z[vrow, j], Z[drow, j] = out[SH_P, j], out[SH_V, j], out[LAST_D, j]
@@ -271,17 +269,22 @@ def rewind(
 
 
 @jitable
-def ride(Z: np.ndarray, j: int, y: float, flags: int, out: np.ndarray, prow: int) -> float:
+def ride(
+    Z: np.ndarray, X: np.ndarray, j: int, y: float, flags: int, out: np.ndarray,
+    rows: tuple[int, int, int], nclamp: int,
+) -> float:  # fmt: skip
     """Joint j rides on the prediction this period (after the observer's step on it).
 
     Returns the predicted position, which the law uses; counts the ride and keeps the flags
-    that started it.
+    that started it. A ride that starts takes its estimates from the shadow first
+    (:func:`rewind`).
     """
-    if out[RIDE, j] == 0.0 and out[STAGE, j] == 0.0:
+    if out[RIDE, j] == 0.0 and out[STAGE, j] == 0.0:  # (a ride starts)
         out[CAUSE, j] = float(flags)
+        rewind(Z, X, out, j, rows, nclamp)
     out[RIDE, j] += 1.0
     out[STAGE, j] = 0.0
-    yu = Z[prow, j]
+    yu = Z[rows[0], j]
     out[INNOV, j] = abs(y - yu)
     return yu
 
