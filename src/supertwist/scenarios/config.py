@@ -98,14 +98,6 @@ def _merge(base: dict[str, Any], over: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
-#: the component tables whose ``type`` names a registered class (the registry's module)
-_COMPONENTS = {
-    "observer": ("..observers", "OBSERVERS", "hosm"),
-    "surface": ("..control.surfaces", "SURFACES", "nonsingular-terminal"),
-    "trajectory": ("..sim.trajectories", "TRAJECTORIES", None),
-}
-
-
 def _shared_keys(table: str, old: dict[str, Any], new_type: Any) -> dict[str, Any]:
     """The keys of ``old`` (a component table) that the type ``new_type`` declares alike.
 
@@ -115,16 +107,15 @@ def _shared_keys(table: str, old: dict[str, Any], new_type: Any) -> dict[str, An
     Nothing for a table that is not a component or a type that is not registered (the schema
     names the error later).
     """
-    if table not in _COMPONENTS:
-        return {}
-    import importlib
+    from .schema import COMPONENTS  # (the schema imports the registries; this module not)
 
-    module, name, default = _COMPONENTS[table]
-    registry = getattr(importlib.import_module(module, __package__), name)
+    if table not in COMPONENTS:
+        return {}
+    registry, default = COMPONENTS[table]
     try:
         a = registry.get(old.get("type", default)).spec
         b = registry.get(new_type).spec
-    except Exception:  # (an unknown type: the schema's message)
+    except ConfigError:  # (an unknown type: the schema's message)
         return {}
     pa = {p.name: p for p in a.params}
     pb = {p.name: p for p in b.params}

@@ -57,6 +57,14 @@ def _no_quoted_booleans(key: str, value: Any) -> None:
             _no_quoted_booleans(f"{key}[{i}]", v)
 
 
+#: the component tables: their registry and the type of a table without ``type``
+COMPONENTS: dict[str, tuple[Any, str | None]] = {
+    "observer": (OBSERVERS, "hosm"),
+    "surface": (SURFACES, "nonsingular-terminal"),
+    "trajectory": (TRAJECTORIES, None),
+}
+
+
 def _component(table: Any, registry: Any, where: str, default: str | None) -> None:
     """A component table: its ``type`` names a registered class, whose spec types the rest."""
     if not isinstance(table, dict):
@@ -110,12 +118,9 @@ def validate_config(cfg: Any) -> None:
     for name, spec in table_specs().items():
         if name and name in cfg:
             spec.check_table(cfg[name], name)
-    if "observer" in cfg:
-        _component(cfg["observer"], OBSERVERS, "observer", "hosm")
-    if "surface" in cfg:
-        _component(cfg["surface"], SURFACES, "surface", "nonsingular-terminal")
-    if "trajectory" in cfg:
-        _component(cfg["trajectory"], TRAJECTORIES, "trajectory", None)
+    for name, (registry, default) in COMPONENTS.items():
+        if name in cfg:
+            _component(cfg[name], registry, name, default)
     dist = cfg.get("disturbances", [])
     for i, term in enumerate([dist] if isinstance(dist, dict) else dist):
         where = f"disturbances[{i}]"
